@@ -1,0 +1,71 @@
+//! Typed errors. Every variant names what a user needs to find the problem:
+//! the file and key of a bad input, the node or time of a failed solve.
+//! The CLI turns them into one readable line and an exit code
+//! (see [`Error::exit_code`]).
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong in `biphasic`.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+
+    /// A case file (or a `--set` override) is malformed or out of range.
+    #[error("{path}: {key}: {message}")]
+    Case {
+        path: PathBuf,
+        key: String,
+        message: String,
+    },
+
+    /// A command-line argument that clap cannot check by itself.
+    #[error("{argument}: {message}")]
+    Argument { argument: String, message: String },
+
+    /// The solid matrix was compacted: J ≤ φsR (MODEL §1) or J ≤ 0.
+    #[error("compaction at t = {t:.6e} s, {location}: J = {j:.6} ≤ phi_sR = {phi_sr} (the solid matrix cannot be compressed further; reduce the load or check the parameters)")]
+    Compaction {
+        t: f64,
+        location: String,
+        j: f64,
+        phi_sr: f64,
+    },
+
+    /// Time stepping gave up: the step size fell below its minimum.
+    #[error("no convergence at t = {t:.6e} s after {step} steps: step size {dt:.3e} s fell below the minimum {dt_min:.3e} s; last failure: {reason}")]
+    NoConvergence {
+        t: f64,
+        step: usize,
+        dt: f64,
+        dt_min: f64,
+        reason: String,
+    },
+}
+
+impl Error {
+    /// Exit codes documented in the README: 1 solver failure, 3 input error,
+    /// 4 I/O error (2 is clap's usage error).
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            Error::Compaction { .. } | Error::NoConvergence { .. } => 1,
+            Error::Case { .. } | Error::Argument { .. } => 3,
+            Error::Io { .. } => 4,
+        }
+    }
+
+    /// Shorthand for an I/O error on `path`.
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Io {
+            path: path.into(),
+            source,
+        }
+    }
+}
+
+pub type Result<T> = std::result::Result<T, Error>;
