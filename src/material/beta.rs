@@ -106,7 +106,14 @@ impl BetaLaw {
         match *self {
             BetaLaw::Power { c0, c1, c2, c3, tau, mu_f } => {
                 let kappa = mu_f * k_eq; // κ_eff [42]
-                let beta = c0 * kappa.powf(c1) * phi_f.powf(c2) * tau.powf(c3);
+                let mut log = c1 * kappa.ln();
+                if c2 != 0.0 {
+                    log += c2 * phi_f.ln();
+                }
+                if c3 != 0.0 {
+                    log += c3 * tau.ln();
+                }
+                let beta = c0 * log.exp();
                 (beta, beta * c1 / k_eq, beta * c2 / phi_f)
             }
             BetaLaw::Constant(b) => (b, 0.0, 0.0),

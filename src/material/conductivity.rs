@@ -110,10 +110,8 @@ pub struct ScalarConductivity {
 /// and its derivative in J.
 pub fn holmes_mow_factor(J: f64, phi_sR: f64, m0: f64, m1: f64) -> (f64, f64) {
     let r = (J - phi_sR) / (1.0 - phi_sR);
-    let e = (0.5 * m1 * (J * J - 1.0)).exp();
-    let p = r.powf(m0);
-    let g = p * e;
-    // d/dJ: m0 r^(m0−1)/(1−φsR) e + p · m1 J e
+    // One exp of the summed logarithms (this is the 1D hot path).
+    let g = (m0 * r.ln() + 0.5 * m1 * (J * J - 1.0)).exp();
     let dg = g * (m0 / (J - phi_sR) + m1 * J);
     (g, dg)
 }

@@ -105,12 +105,11 @@ impl HolmesMow {
     pub fn uniaxial_stress(&self, J: f64) -> (f64, f64) {
         let b = self.b;
         let hm2 = 0.5 * self.hm();
-        // Psc = (Hm/2) g e, g = (J² − 1) J^−(2b+1), e = exp(b(J² − 1))
-        let jp = J.powf(-(2.0 * b + 1.0));
-        let g = (J * J - 1.0) * jp;
-        let dg = 2.0 * J * jp - (2.0 * b + 1.0) * g / J;
-        let e = (b * (J * J - 1.0)).exp();
-        let de = 2.0 * b * J * e;
+        // Psc = (Hm/2) (J² − 1) w, w = J^−(2b+1) exp(b(J² − 1)) as one exp.
+        let w = (b * (J * J - 1.0) - (2.0 * b + 1.0) * J.ln()).exp();
+        let dw = w * (2.0 * b * J - (2.0 * b + 1.0) / J);
+        let g = J * J - 1.0;
+        let (dg, e, de) = (2.0 * J, w, dw);
         (hm2 * g * e, hm2 * (dg * e + g * de))
     }
 }

@@ -6,7 +6,6 @@
 //! which a unit test ties to the 3D law).
 #![allow(non_snake_case)]
 
-use super::beta::BetaLaw;
 use super::conductivity::{equivalent, material_tensor, Conductivity};
 use super::forchheimer::{friction_factor, FlowLaw};
 use super::holmes_mow::HolmesMow;
@@ -215,7 +214,7 @@ pub(crate) fn tek() -> FlowLaw {
 #[cfg(test)]
 pub(crate) fn law(named: super::beta::NamedBeta) -> FlowLaw {
     FlowLaw::Forchheimer {
-        beta: BetaLaw::named(named, 1.0, 2e-3),
+        beta: super::beta::BetaLaw::named(named, 1.0, 2e-3),
         rho_f: 1000.0,
     }
 }
@@ -228,7 +227,7 @@ mod tests {
 
     fn custom() -> FlowLaw {
         FlowLaw::Forchheimer {
-            beta: BetaLaw::Power { c0: 2.9956e-4, c1: -1.2, c2: -1.5, c3: 1.0, tau: 1.3, mu_f: 2e-3 },
+            beta: crate::material::BetaLaw::Power { c0: 2.9956e-4, c1: -1.2, c2: -1.5, c3: 1.0, tau: 1.3, mu_f: 2e-3 },
             rho_f: 1000.0,
         }
     }

@@ -1,0 +1,100 @@
+//! Case files: TOML in, a validated [`Setup`](crate::confined1d::Setup) out.
+//!
+//! Three stages, each with errors that name the file and the dotted key:
+//! 1. parse the TOML and apply `--set KEY=VALUE` overrides to the document;
+//! 2. deserialize with serde (`deny_unknown_fields`), so a typo is an error;
+//! 3. [`Case::validate`] checks ranges and combinations once and resolves
+//!    the laws into the material library's types.
+
+mod schema;
+mod validate;
+
+pub use schema::*;
+
+use crate::error::{Error, Result};
+use std::path::{Path, PathBuf};
+
+/// A case as read, with the file it came from (for messages).
+#[derive(Clone, Debug)]
+pub struct LoadedCase {
+    pub path: PathBuf,
+    pub case: Case,
+}
+
+fn case_error(path: &Path, key: impl Into<String>, message: impl Into<String>) -> Error {
+    Error::Case {
+        path: path.to_path_buf(),
+        key: key.into(),
+        message: message.into(),
+    }
+}
+
+/// Parse `VALUE` of `--set KEY=VALUE` as a TOML value; a bare word that is
+/// not valid TOML is taken as a string (`--set forchheimer.beta=jones`).
+pub fn parse_override_value(text: &str) -> toml::Value {
+    let doc = format!("v = {text}");
+    match doc.parse::<toml::Table>() {
+        Ok(mut t) => t.remove("v").unwrap_or_else(|| toml::Value::String(text.to_string())),
+        Err(_) => toml::Value::String(text.to_string()),
+    }
+}
+
+/// Set a dotted key in a TOML table, creating intermediate tables.
+fn set_dotted(root: &mut toml::Table, key: &str, value: toml::Value, path: &Path) -> Result<()> {
+    let parts: Vec<&str> = key.split('.').collect();
+    if parts.iter().any(|p| p.is_empty()) {
+        return Err(case_error(path, key, "--set needs a dotted key such as solid.Hm"));
+    }
+    let mut table = root;
+    for (i, part) in parts[..parts.len() - 1].iter().enumerate() {
+        let entry = table
+            .entry(part.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        table = match entry {
+            toml::Value::Table(t) => t,
+            _ => {
+                return Err(case_error(path, parts[..=i].join("."), "is a value, not a table, so it has no sub-keys"));
+            }
+        };
+    }
+    table.insert(parts[parts.len() - 1].to_string(), value);
+    Ok(())
+}
+
+/// Parse case text (with its path for messages) and apply overrides.
+pub fn parse_case(text: &str, path: &Path, overrides: &[(String, String)]) -> Result<Case> {
+    let mut doc: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+        let msg = e.to_string().split_whitespace().collect::<Vec<_>>().join(" ");
+        case_error(path, "(syntax)", msg)
+    })?;
+    for (key, value) in overrides {
+        set_dotted(&mut doc, key, parse_override_value(value), path)?;
+    }
+    serde_path_to_error::deserialize::<_, Case>(toml::Value::Table(doc)).map_err(|e| {
+        let key = e.path().to_string();
+        let key = if key == "." { "(top level)".to_string() } else { key };
+        case_error(path, key, e.into_inner().to_string())
+    })
+}
+
+/// Read a case file, apply overrides and validate it.
+pub fn load(path: &Path, overrides: &[(String, String)]) -> Result<LoadedCase> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let case = parse_case(&text, path, overrides)?;
+    case.validate(path)?;
+    Ok(LoadedCase {
+        path: path.to_path_buf(),
+        case,
+    })
+}
+
+/// Split `KEY=VALUE` from the command line.
+pub fn split_override(arg: &str) -> Result<(String, String)> {
+    match arg.split_once('=') {
+        Some((k, v)) if !k.trim().is_empty() => Ok((k.trim().to_string(), v.trim().to_string())),
+        _ => Err(Error::Argument {
+            argument: format!("--set {arg}"),
+            message: "expected KEY=VALUE, e.g. --set conductivity.k0R=1e-15".into(),
+        }),
+    }
+}

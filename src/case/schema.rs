@@ -1,0 +1,250 @@
+//! The case-file schema: plain data, one struct per TOML table. Units are
+//! SI and stated on every field; the README's case-file reference lists the
+//! same keys with their defaults and ranges.
+
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Case {
+    pub model: Model,
+    pub solid: Solid,
+    #[serde(default)]
+    pub fluid: Fluid,
+    pub mixture: MixtureInput,
+    pub conductivity: ConductivityInput,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub forchheimer: Option<Forchheimer>,
+    pub geometry: Geometry,
+    pub load: Load,
+    pub time: Time,
+    #[serde(default)]
+    pub output: Output,
+    #[serde(default)]
+    pub discretisation: Discretisation,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ModelKind {
+    /// The 1D confined-compression column (MODEL §7.1).
+    #[serde(rename = "confined-1d")]
+    Confined1d,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Flow {
+    Darcy,
+    Forchheimer,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Model {
+    pub kind: ModelKind,
+    pub flow: Flow,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SolidLaw {
+    HolmesMow,
+}
+
+/// Holmes–Mow solid, either `(Hm, nu, b)` or FEBio's `(E, v, beta)`.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Solid {
+    pub law: SolidLaw,
+    /// aggregate modulus Hm (Pa)
+    #[serde(rename = "Hm", default, skip_serializing_if = "Option::is_none")]
+    pub hm: Option<f64>,
+    /// Poisson's ratio with `Hm` (−1 < nu < 0.5; default 0)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nu: Option<f64>,
+    /// exponential stiffening coefficient b (> 0)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub b: Option<f64>,
+    /// FEBio: Young's modulus E (Pa)
+    #[serde(rename = "E", default, skip_serializing_if = "Option::is_none")]
+    pub e: Option<f64>,
+    /// FEBio: Poisson's ratio v
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub v: Option<f64>,
+    /// FEBio: beta (= b)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub beta: Option<f64>,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fluid {
+    /// true density of the fluid ρf (kg/m³)
+    pub rho: f64,
+    /// dynamic viscosity μf (Pa·s)
+    pub mu: f64,
+}
+
+impl Default for Fluid {
+    /// The paper's Table 2 values (a water-like fluid at 2 mPa·s).
+    fn default() -> Self {
+        Fluid { rho: 1000.0, mu: 2e-3 }
+    }
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct MixtureInput {
+    /// referential solid volume fraction φsR (0 < φsR < 1)
+    #[serde(rename = "phi_sR")]
+    pub phi_sr: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ConductivityLaw {
+    /// k0 = k0R · ((J − φsR)/(1 − φsR))^m0 · exp(m1/2 (J² − 1)) [31]
+    HolmesMow,
+    /// k0 = k0R
+    Constant,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConductivityInput {
+    pub law: ConductivityLaw,
+    /// k0R (m⁴/(N·s)): a number, or a depth profile
+    /// `{ profile = "linear" | "exponential" | "table", axis = "z", z = [..], values = [..] }`
+    #[serde(rename = "k0R")]
+    pub k0r: toml::Value,
+    #[serde(default)]
+    pub m0: f64,
+    #[serde(default)]
+    pub m1: f64,
+    /// k1R (m⁴/(N·s)), default 0
+    #[serde(rename = "k1R", default)]
+    pub k1r: f64,
+    #[serde(default)]
+    pub m0_1: f64,
+    #[serde(default)]
+    pub m1_1: f64,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Forchheimer {
+    /// a law name (`biphasic laws`), `{ c0, c1, c2, c3, tau }`, or a constant β (1/m)
+    pub beta: toml::Value,
+    /// tortuosity τ for the named laws (default 1; Table 1 has c3 = 0, so it only matters for custom laws)
+    #[serde(default = "one")]
+    pub tau: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Geometry {
+    /// sample height L (m)
+    #[serde(rename = "L")]
+    pub length: f64,
+    /// sample radius Rc (m); needed by the ramp-hold load (force → traction)
+    #[serde(rename = "Rc", default, skip_serializing_if = "Option::is_none")]
+    pub rc: Option<f64>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LoadKind {
+    RampHold,
+    Table,
+    Step,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Load {
+    pub kind: LoadKind,
+    /// ramp-hold: load mass γ (kg), Fmax = γ g0 [49]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gamma: Option<f64>,
+    /// ramp-hold or step: nominal traction at full load (Pa, negative in compression), instead of gamma
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub traction: Option<f64>,
+    /// ramp-hold: ramp duration Tramp (s)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub t_ramp: Option<f64>,
+    /// table: `[[t (s), traction (Pa)], …]`, starting at t = 0
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub points: Option<Vec<[f64; 2]>>,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Time {
+    /// end time (s)
+    pub t_end: f64,
+    /// relative local error tolerance of the time integrator
+    #[serde(default = "default_rtol")]
+    pub rtol: f64,
+    /// absolute local error tolerance (units of J, dimensionless)
+    #[serde(default = "default_atol")]
+    pub atol: f64,
+}
+
+/// Defaults chosen by `biphasic bench`: with these, ⟨f⟩ and ⟨β⟩ of all
+/// 20 runs of the paper's study agree with a 2401-node, rtol = 1e-8
+/// reference to a relative 1e-3 (the time error is ~1e-5 of that; the rest
+/// is the top boundary layer of the strongest β laws).
+pub fn default_rtol() -> f64 {
+    1e-3
+}
+pub fn default_atol() -> f64 {
+    1e-8
+}
+
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Output {
+    /// times (s) at which profiles are written; each one is stepped onto
+    #[serde(default)]
+    pub times: Vec<f64>,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Discretisation {
+    #[serde(default = "default_scheme")]
+    pub scheme: crate::confined1d::Scheme,
+    /// number of nodes on [0, L], both ends included
+    #[serde(default = "default_nodes")]
+    pub nodes: usize,
+    /// bottom/top cell size ratio (≥ 1; default 100 for `conservative`, must be 1 for `paper`)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub grading: Option<f64>,
+}
+
+fn default_scheme() -> crate::confined1d::Scheme {
+    crate::confined1d::Scheme::Conservative
+}
+pub fn default_nodes() -> usize {
+    161
+}
+/// Default grading of the conservative scheme: fine cells at the drained
+/// top, where the consolidation front starts. Much stronger grading makes
+/// the top outflow (a flux over the smallest cell) sensitive to the
+/// integrator's error in J.
+pub const DEFAULT_GRADING: f64 = 100.0;
+
+impl Default for Discretisation {
+    fn default() -> Self {
+        Self {
+            scheme: default_scheme(),
+            nodes: default_nodes(),
+            grading: None,
+        }
+    }
+}

@@ -1,0 +1,309 @@
+//! Range checks and resolution of a [`Case`] into solver inputs. Every
+//! message names the dotted key, the offending value and what is allowed.
+
+use super::schema::*;
+use super::case_error;
+use crate::confined1d::{Scheme, Setup};
+use crate::error::Result;
+use crate::load::LoadCurve;
+use crate::material::conductivity::Axis;
+use crate::material::{BetaLaw, Conductivity, FlowLaw, HolmesMow, K0Profile, Mixture, NamedBeta};
+use std::path::Path;
+
+struct Checker<'a> {
+    path: &'a Path,
+}
+
+impl Checker<'_> {
+    fn fail<T>(&self, key: &str, message: impl Into<String>) -> Result<T> {
+        Err(case_error(self.path, key, message))
+    }
+
+    /// `value` must be finite and satisfy `ok`; `allowed` says what is.
+    fn check(&self, key: &str, value: f64, ok: bool, allowed: &str) -> Result<f64> {
+        if !value.is_finite() || !ok {
+            return self.fail(key, format!("{value} is out of range: must be {allowed}"));
+        }
+        Ok(value)
+    }
+
+    fn positive(&self, key: &str, v: f64, unit: &str) -> Result<f64> {
+        self.check(key, v, v > 0.0, &format!("> 0 ({unit})"))
+    }
+
+    fn absent<T>(&self, key: &str, v: &Option<T>, why: &str) -> Result<()> {
+        if v.is_some() {
+            return self.fail(key, format!("not used {why}; remove it"));
+        }
+        Ok(())
+    }
+}
+
+fn number(v: &toml::Value) -> Option<f64> {
+    match v {
+        toml::Value::Float(x) => Some(*x),
+        toml::Value::Integer(i) => Some(*i as f64),
+        _ => None,
+    }
+}
+
+fn numbers(c: &Checker, key: &str, v: Option<&toml::Value>) -> Result<Vec<f64>> {
+    let Some(toml::Value::Array(a)) = v else {
+        return c.fail(key, "missing or not an array of numbers");
+    };
+    a.iter()
+        .map(|x| number(x).map_or_else(|| c.fail(key, format!("{x} is not a number")), Ok))
+        .collect()
+}
+
+impl Case {
+    /// Check every key once.
+    pub fn validate(&self, path: &Path) -> Result<()> {
+        self.setup(path).map(|_| ())
+    }
+
+    fn solid_law(&self, c: &Checker) -> Result<HolmesMow> {
+        let s = &self.solid;
+        let hm_given = s.hm.is_some() || s.b.is_some() || s.nu.is_some();
+        let febio_given = s.e.is_some() || s.v.is_some() || s.beta.is_some();
+        let poisson = "in (−1, 0.5)";
+        match (hm_given, febio_given) {
+            (true, true) => c.fail("solid", "give either (Hm, nu, b) or FEBio's (E, v, beta), not both"),
+            (false, false) => c.fail("solid", "missing parameters: give (Hm, b) [and nu] or FEBio's (E, v, beta)"),
+            (true, false) => {
+                let Some(hm) = s.hm else { return c.fail("solid.Hm", "missing (aggregate modulus, Pa)") };
+                let Some(b) = s.b else { return c.fail("solid.b", "missing (exponential stiffening, > 0)") };
+                let hm = c.positive("solid.Hm", hm, "Pa")?;
+                let b = c.positive("solid.b", b, "dimensionless")?;
+                let nu = s.nu.unwrap_or(0.0);
+                let nu = c.check("solid.nu", nu, nu > -1.0 && nu < 0.5, poisson)?;
+                Ok(HolmesMow::from_hm_nu(hm, nu, b))
+            }
+            (false, true) => {
+                let (Some(e), Some(v), Some(beta)) = (s.e, s.v, s.beta) else {
+                    return c.fail("solid", "FEBio parameters need all of E, v and beta");
+                };
+                let e = c.positive("solid.E", e, "Pa")?;
+                let v = c.check("solid.v", v, v > -1.0 && v < 0.5, poisson)?;
+                let beta = c.positive("solid.beta", beta, "dimensionless")?;
+                Ok(HolmesMow::from_febio(e, v, beta))
+            }
+        }
+    }
+
+    fn k0_profile(&self, c: &Checker, length: f64) -> Result<K0Profile> {
+        let key = "conductivity.k0R";
+        let v = &self.conductivity.k0r;
+        if let Some(k) = number(v) {
+            return Ok(K0Profile::Constant(c.positive(key, k, "m⁴/(N·s)")?));
+        }
+        let toml::Value::Table(t) = v else {
+            return c.fail(key, format!("{v} must be a number (m⁴/(N·s)) or a profile table"));
+        };
+        for k in t.keys() {
+            if !["profile", "axis", "z", "values"].contains(&k.as_str()) {
+                return c.fail(&format!("{key}.{k}"), "unknown key; a profile has profile, axis, z, values");
+            }
+        }
+        let axis = match t.get("axis").map(|a| a.as_str()) {
+            None | Some(Some("z")) => Axis::Z,
+            Some(other) => {
+                return c.fail(&format!("{key}.axis"), format!("{other:?}: the 1D column runs along \"z\""));
+            }
+        };
+        let z = numbers(c, &format!("{key}.z"), t.get("z"))?;
+        let values = numbers(c, &format!("{key}.values"), t.get("values"))?;
+        if z.len() != values.len() || z.len() < 2 {
+            return c.fail(key, format!("z and values need the same length, at least 2 (got {} and {})", z.len(), values.len()));
+        }
+        if z.windows(2).any(|w| !(w[1] > w[0])) {
+            return c.fail(&format!("{key}.z"), "must be strictly increasing (m)");
+        }
+        if z.iter().any(|&zi| zi < -1e-12 * length || zi > length * (1.0 + 1e-12)) {
+            return c.fail(&format!("{key}.z"), format!("coordinates must lie in [0, L = {length}] m"));
+        }
+        for (i, &k) in values.iter().enumerate() {
+            c.positive(&format!("{key}.values[{i}]"), k, "m⁴/(N·s)")?;
+        }
+        let two = |name: &str| -> Result<([f64; 2], [f64; 2])> {
+            if z.len() != 2 {
+                return c.fail(key, format!("a {name} profile takes exactly two points; use profile = \"table\" for more"));
+            }
+            Ok(([z[0], z[1]], [values[0], values[1]]))
+        };
+        match t.get("profile").and_then(|p| p.as_str()) {
+            Some("linear") => {
+                let (z, values) = two("linear")?;
+                Ok(K0Profile::Linear { axis, z, values })
+            }
+            Some("exponential") => {
+                let (z, values) = two("exponential")?;
+                Ok(K0Profile::Exponential { axis, z, values })
+            }
+            Some("table") => Ok(K0Profile::Table { axis, z, values }),
+            other => c.fail(&format!("{key}.profile"), format!("{other:?}: expected \"linear\", \"exponential\" or \"table\"")),
+        }
+    }
+
+    fn beta_law(&self, c: &Checker, mu_f: f64) -> Result<BetaLaw> {
+        let Some(fo) = &self.forchheimer else {
+            return c.fail("forchheimer.beta", "missing: model.flow = \"forchheimer\" needs a β law (see `biphasic laws`)");
+        };
+        let tau = c.positive("forchheimer.tau", fo.tau, "dimensionless")?;
+        let key = "forchheimer.beta";
+        match &fo.beta {
+            toml::Value::String(name) => match NamedBeta::from_name(name) {
+                Some(law) => Ok(BetaLaw::named(law, tau, mu_f)),
+                None => {
+                    let names: Vec<&str> = NamedBeta::ALL.iter().map(|l| l.name()).collect();
+                    c.fail(key, format!("unknown law {name:?}; expected one of {}", names.join(", ")))
+                }
+            },
+            toml::Value::Table(t) => {
+                let get = |k: &str, default: Option<f64>| -> Result<f64> {
+                    match t.get(k) {
+                        Some(v) => number(v).map_or_else(|| c.fail(&format!("{key}.{k}"), format!("{v} is not a number")), Ok),
+                        None => default.map_or_else(|| c.fail(&format!("{key}.{k}"), "missing"), Ok),
+                    }
+                };
+                for k in t.keys() {
+                    if !["c0", "c1", "c2", "c3", "tau"].contains(&k.as_str()) {
+                        return c.fail(&format!("{key}.{k}"), "unknown key; a custom law has c0, c1, c2, c3, tau");
+                    }
+                }
+                let c0 = c.positive(&format!("{key}.c0"), get("c0", None)?, "the law's units")?;
+                let c1 = c.check(&format!("{key}.c1"), get("c1", None)?, true, "finite")?;
+                let c2 = c.check(&format!("{key}.c2"), get("c2", Some(0.0))?, true, "finite")?;
+                let c3 = c.check(&format!("{key}.c3"), get("c3", Some(0.0))?, true, "finite")?;
+                let tau = c.positive(&format!("{key}.tau"), get("tau", Some(tau))?, "dimensionless")?;
+                Ok(BetaLaw::Power { c0, c1, c2, c3, tau, mu_f })
+            }
+            v => match number(v) {
+                Some(b) => Ok(BetaLaw::Constant(c.check(key, b, b >= 0.0, ">= 0 (1/m)")?)),
+                None => c.fail(key, format!("{v}: expected a law name, a custom table or a number")),
+            },
+        }
+    }
+
+    fn load_curve(&self, c: &Checker) -> Result<LoadCurve> {
+        let l = &self.load;
+        match l.kind {
+            LoadKind::RampHold => {
+                c.absent("load.points", &l.points, "by a ramp-hold load")?;
+                let t_ramp = c.positive("load.t_ramp", l.t_ramp.unwrap_or(f64::NAN), "s")?;
+                match (l.gamma, l.traction) {
+                    (Some(gamma), None) => {
+                        let gamma = c.check("load.gamma", gamma, gamma >= 0.0, ">= 0 (kg)")?;
+                        let Some(rc) = self.geometry.rc else {
+                            return c.fail("geometry.Rc", "missing: load.gamma is a force, and the radius turns it into a traction");
+                        };
+                        Ok(LoadCurve::paper(gamma, rc, t_ramp))
+                    }
+                    (None, Some(tr)) => Ok(LoadCurve::RampHold { peak: c.check("load.traction", tr, true, "finite (Pa)")?, t_ramp }),
+                    _ => c.fail("load", "a ramp-hold load needs exactly one of gamma (kg) or traction (Pa)"),
+                }
+            }
+            LoadKind::Step => {
+                c.absent("load.points", &l.points, "by a step load")?;
+                c.absent("load.gamma", &l.gamma, "by a step load (give traction in Pa)")?;
+                c.absent("load.t_ramp", &l.t_ramp, "by a step load")?;
+                let tr = l.traction.map_or_else(|| c.fail("load.traction", "missing (Pa, negative in compression)"), Ok)?;
+                Ok(LoadCurve::Step { value: c.check("load.traction", tr, true, "finite (Pa)")? })
+            }
+            LoadKind::Table => {
+                c.absent("load.gamma", &l.gamma, "by a table load")?;
+                c.absent("load.traction", &l.traction, "by a table load")?;
+                c.absent("load.t_ramp", &l.t_ramp, "by a table load")?;
+                let Some(points) = &l.points else { return c.fail("load.points", "missing: [[t, traction], …]") };
+                if points.len() < 2 {
+                    return c.fail("load.points", "needs at least two [t, traction] points");
+                }
+                if points[0][0] != 0.0 {
+                    return c.fail("load.points", format!("must start at t = 0 (starts at {})", points[0][0]));
+                }
+                for (i, p) in points.iter().enumerate() {
+                    if !p[0].is_finite() || !p[1].is_finite() {
+                        return c.fail(&format!("load.points[{i}]"), "must be finite");
+                    }
+                    if i > 0 && !(p[0] > points[i - 1][0]) {
+                        return c.fail(&format!("load.points[{i}]"), "times must be strictly increasing");
+                    }
+                }
+                Ok(LoadCurve::Table { points: points.iter().map(|p| (p[0], p[1])).collect() })
+            }
+        }
+    }
+
+    /// Validate everything and resolve the case into the 1D solver's inputs.
+    pub fn setup(&self, path: &Path) -> Result<Setup> {
+        let c = &Checker { path };
+        let solid = self.solid_law(c)?;
+        let rho = c.positive("fluid.rho", self.fluid.rho, "kg/m³")?;
+        let mu = c.positive("fluid.mu", self.fluid.mu, "Pa·s")?;
+        let phi = self.mixture.phi_sr;
+        let phi = c.check("mixture.phi_sR", phi, phi > 0.0 && phi < 1.0, "in (0, 1)")?;
+        let length = c.positive("geometry.L", self.geometry.length, "m")?;
+        if let Some(rc) = self.geometry.rc {
+            c.positive("geometry.Rc", rc, "m")?;
+        }
+
+        let k = &self.conductivity;
+        if k.law == ConductivityLaw::Constant && (k.m0 != 0.0 || k.m1 != 0.0) {
+            return c.fail("conductivity.m0", "the constant law takes no m0/m1; use law = \"holmes-mow\"");
+        }
+        for (key, v) in [("conductivity.m0", k.m0), ("conductivity.m1", k.m1), ("conductivity.m0_1", k.m0_1), ("conductivity.m1_1", k.m1_1)] {
+            c.check(key, v, v >= 0.0, ">= 0 (dimensionless)")?;
+        }
+        c.check("conductivity.k1R", k.k1r, k.k1r >= 0.0, ">= 0 (m⁴/(N·s))")?;
+        let conductivity = Conductivity {
+            k0R: self.k0_profile(c, length)?,
+            m0: k.m0,
+            m1: k.m1,
+            k1R: k.k1r,
+            m0_1: k.m0_1,
+            m1_1: k.m1_1,
+            phi_sR: phi,
+        };
+        let flow = match self.model.flow {
+            Flow::Darcy => FlowLaw::Darcy,
+            Flow::Forchheimer => FlowLaw::Forchheimer { beta: self.beta_law(c, mu)?, rho_f: rho },
+        };
+        let load = self.load_curve(c)?;
+
+        let t = &self.time;
+        let t_end = c.positive("time.t_end", t.t_end, "s")?;
+        c.check("time.rtol", t.rtol, t.rtol > 0.0 && t.rtol <= 0.1, "in (0, 0.1]")?;
+        c.positive("time.atol", t.atol, "units of J")?;
+        for (i, &ot) in self.output.times.iter().enumerate() {
+            c.check(&format!("output.times[{i}]"), ot, (0.0..=t_end).contains(&ot), &format!("in [0, t_end = {t_end}] s"))?;
+        }
+
+        let d = &self.discretisation;
+        if d.nodes < 3 || d.nodes > 1_000_000 {
+            return c.fail("discretisation.nodes", format!("{} is out of range: must be in [3, 1000000]", d.nodes));
+        }
+        let grading = match (d.scheme, d.grading) {
+            (Scheme::Paper, Some(g)) if g != 1.0 => {
+                return c.fail("discretisation.grading", format!("{g}: the paper scheme [57]–[59] needs uniform nodes (grading = 1)"));
+            }
+            (Scheme::Paper, _) => 1.0,
+            (Scheme::Conservative, g) => {
+                let g = g.unwrap_or(DEFAULT_GRADING);
+                c.check("discretisation.grading", g, (1.0..=1e4).contains(&g), "in [1, 1e4]")?
+            }
+        };
+
+        Ok(Setup {
+            mixture: Mixture { solid, conductivity, flow, phi_sR: phi },
+            load,
+            length,
+            nodes: d.nodes,
+            grading,
+            scheme: d.scheme,
+            t_end,
+            rtol: t.rtol,
+            atol: t.atol,
+            output_times: self.output.times.clone(),
+        })
+    }
+}

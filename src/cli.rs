@@ -1,0 +1,341 @@
+//! The `biphasic` command line: parse, dispatch, report.
+
+use crate::case::{self, LoadedCase};
+use crate::confined1d::{self, Setup};
+use crate::error::{Error, Result};
+use crate::io::{self, Figures};
+use crate::material::NamedBeta;
+use clap::{Parser, Subcommand};
+use rayon::prelude::*;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "biphasic",
+    version,
+    about = "Finite-strain biphasic tissue solver with Darcy–Forchheimer flow",
+    long_about = "Finite-strain biphasic (solid + fluid) tissue solver with Darcy–Forchheimer flow.\n\
+                  Reproduces the confined-compression study of Grillo, Carfagna & Federico,\n\
+                  \"The Darcy-Forchheimer law for modelling fluid flow in biological tissues\" (2014).",
+    after_help = "Examples:\n  biphasic run cases/paper/confined_1d.toml --out results/tek\n  \
+                  biphasic sweep cases/paper/confined_1d.toml --beta all,darcy --k0r 1e-15,1e-13 --out results/study\n  \
+                  biphasic check cases/paper/confined_1d.toml --set forchheimer.beta=jones\n\n\
+                  Exit codes: 0 success, 1 solver failure, 2 usage error, 3 bad input, 4 file error."
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Run one case and write history.csv, profiles.csv and summary.json
+    #[command(after_help = "Example:\n  biphasic run cases/paper/confined_1d.toml --out results/tek --set conductivity.k0R=1e-15")]
+    Run {
+        /// case file (TOML)
+        case: PathBuf,
+        /// output folder (created if needed)
+        #[arg(long)]
+        out: PathBuf,
+        /// override a case key: --set KEY=VALUE (VALUE is TOML; a bare word is a string)
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// Run a case for several β laws and k0R values in parallel
+    #[command(after_help = "Example:\n  biphasic sweep cases/paper/confined_1d.toml --beta all,darcy --k0r 1e-15,1e-14,1e-13 --out results/study\n\n\
+                            Writes OUT/sweep.csv and each run's files under OUT/runs/<law>_k0r<value>/.")]
+    Sweep {
+        case: PathBuf,
+        /// comma-separated β laws; `all` is the ten laws of Table 1, `darcy` is Darcy flow
+        #[arg(long, default_value = "all")]
+        beta: String,
+        /// comma-separated k0R values (m⁴/(N·s)); default: the case's own
+        #[arg(long)]
+        k0r: Option<String>,
+        #[arg(long)]
+        out: PathBuf,
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// Validate a case and print the resolved parameters with units
+    #[command(after_help = "Example:\n  biphasic check cases/paper/confined_1d.toml --set solid.nu=0.1")]
+    Check {
+        case: PathBuf,
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// List the β laws with their formulas and coefficients
+    Laws,
+    /// Time the paper's 20-run study (10 β laws × k0R ∈ {1e-15, 1e-13}) and check its accuracy
+    #[command(after_help = "Example:\n  cargo run --release -- bench")]
+    Bench {
+        /// case to base the study on
+        #[arg(default_value = "cases/paper/confined_1d.toml")]
+        case: PathBuf,
+        /// repetitions of the timed study (the best is reported)
+        #[arg(long, default_value_t = 5)]
+        repeat: usize,
+        /// override a case key for every run, e.g. --set discretisation.nodes=201
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+}
+
+fn overrides(set: &[String]) -> Result<Vec<(String, String)>> {
+    set.iter().map(|s| case::split_override(s)).collect()
+}
+
+/// Run the parsed command; the caller maps errors to exit codes.
+pub fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Run { case, out, set } => run_case(&case, &out, &overrides(&set)?),
+        Command::Sweep { case, beta, k0r, out, set } => sweep(&case, &beta, k0r.as_deref(), &out, &overrides(&set)?),
+        Command::Check { case, set } => check(&case, &overrides(&set)?),
+        Command::Laws => {
+            print!("{}", laws_table());
+            Ok(())
+        }
+        Command::Bench { case, repeat, set } => bench(&case, repeat.max(1), &overrides(&set)?),
+    }
+}
+
+fn setup_of(loaded: &LoadedCase) -> Result<Setup> {
+    loaded.case.setup(&loaded.path)
+}
+
+/// Write a run's files; a failed run keeps its rows and reports its error.
+fn finish(setup: &Setup, run: &confined1d::Run, out: &Path, case: &case::Case) -> Result<()> {
+    let z = confined1d::nodes_of(setup);
+    io::write_run(out, run, &z, setup.t_end, confined1d::steady_j(setup), case)
+}
+
+fn run_case(path: &Path, out: &Path, set: &[(String, String)]) -> Result<()> {
+    let loaded = case::load(path, set)?;
+    let setup = setup_of(&loaded)?;
+    let run = confined1d::run(&setup);
+    finish(&setup, &run, out, &loaded.case)?;
+    let f = Figures::of(&run);
+    println!(
+        "{}: {} steps ({} rejected), {} Newton iterations, {:.1} ms",
+        path.display(),
+        run.stats.steps,
+        run.stats.rejected_steps,
+        run.stats.newton_iterations,
+        run.wall_seconds * 1e3
+    );
+    println!(
+        "  <f> = {:.4}, <beta> = {}, peak outflow {:.4e} m/s, J(0, t_end) = {:.4}",
+        f.mean_f,
+        f.mean_beta.map_or("-".into(), |b| format!("{b:.4e} 1/m")),
+        f.top_outflow_peak,
+        f.j_bottom_end
+    );
+    println!("  wrote {}/{{history.csv, profiles.csv, summary.json}}", out.display());
+    match run.failure {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
+}
+
+/// A sweep's runs: `(law name, k0R)` with the overrides that make them.
+fn sweep_runs(beta: &str, k0r: Option<&str>) -> Result<Vec<(String, Option<f64>)>> {
+    let mut laws: Vec<String> = Vec::new();
+    for item in beta.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        if item == "all" {
+            laws.extend(NamedBeta::ALL.iter().map(|l| l.name().to_string()));
+        } else if item == "darcy" || NamedBeta::from_name(item).is_some() {
+            laws.push(item.to_string());
+        } else {
+            return Err(Error::Argument {
+                argument: format!("--beta {item}"),
+                message: "unknown law; see `biphasic laws` (or use all, darcy)".into(),
+            });
+        }
+    }
+    laws.dedup();
+    let ks: Vec<Option<f64>> = match k0r {
+        None => vec![None],
+        Some(list) => list
+            .split(',')
+            .map(|s| match s.trim().parse::<f64>() {
+                Ok(v) if v > 0.0 && v.is_finite() => Ok(Some(v)),
+                _ => Err(Error::Argument { argument: format!("--k0r {s}"), message: "must be a positive number (m⁴/(N·s))".into() }),
+            })
+            .collect::<Result<_>>()?,
+    };
+    Ok(ks.iter().flat_map(|k| laws.iter().map(move |l| (l.clone(), *k))).collect())
+}
+
+fn run_overrides(base: &[(String, String)], law: &str, k0r: Option<f64>) -> Vec<(String, String)> {
+    let mut o = base.to_vec();
+    if law == "darcy" {
+        o.push(("model.flow".into(), "darcy".into()));
+    } else {
+        o.push(("model.flow".into(), "forchheimer".into()));
+        o.push(("forchheimer.beta".into(), format!("\"{law}\"")));
+    }
+    if let Some(k) = k0r {
+        o.push(("conductivity.k0R".into(), format!("{k:e}")));
+    }
+    o
+}
+
+fn sweep(path: &Path, beta: &str, k0r: Option<&str>, out: &Path, set: &[(String, String)]) -> Result<()> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let runs = sweep_runs(beta, k0r)?;
+    // Parse and validate every run before any of them starts.
+    let prepared: Vec<(String, f64, case::Case, Setup)> = runs
+        .iter()
+        .map(|(law, k)| {
+            let c = case::parse_case(&text, path, &run_overrides(set, law, *k))?;
+            let s = c.setup(path)?;
+            let k0 = s.mixture.conductivity.k0R.range().0;
+            Ok((law.clone(), k.unwrap_or(k0), c, s))
+        })
+        .collect::<Result<_>>()?;
+    let results: Vec<(confined1d::Run, Result<()>)> = prepared
+        .par_iter()
+        .map(|(law, k, c, s)| {
+            let run = confined1d::run(s);
+            let dir = out.join("runs").join(format!("{law}_k0r{k:e}"));
+            let written = finish(s, &run, &dir, c);
+            (run, written)
+        })
+        .collect();
+    let mut csv = String::from("beta_law,k0r,mean_beta,mean_f,top_outflow_peak,j_bottom_end,psc_bottom_end\n");
+    println!("{:<16} {:>9} {:>12} {:>8} {:>12} {:>8} {:>12} {:>7}", "beta_law", "k0r", "mean_beta", "mean_f", "outflow_peak", "J(0,T)", "Psc(0,T)", "status");
+    let mut first_error = None;
+    for ((law, k, _, _), (run, written)) in prepared.iter().zip(results) {
+        let f = Figures::of(&run);
+        let mb = f.mean_beta.map_or(String::new(), |b| format!("{b:e}"));
+        let _ = writeln!(csv, "{law},{k:e},{mb},{:e},{:e},{:e},{:e}", f.mean_f, f.top_outflow_peak, f.j_bottom_end, f.psc_bottom_end);
+        let status = if run.failure.is_some() { "FAILED" } else { "ok" };
+        println!(
+            "{:<16} {:>9.2e} {:>12} {:>8.4} {:>12.4e} {:>8.4} {:>12.4e} {:>7}",
+            law,
+            k,
+            f.mean_beta.map_or("-".into(), |b| format!("{b:.4e}")),
+            f.mean_f,
+            f.top_outflow_peak,
+            f.j_bottom_end,
+            f.psc_bottom_end,
+            status
+        );
+        if first_error.is_none() {
+            first_error = written.err().or(run.failure);
+        }
+    }
+    io::write_atomic(&out.join("sweep.csv"), csv.as_bytes())?;
+    println!("wrote {} and {} runs under {}", out.join("sweep.csv").display(), prepared.len(), out.join("runs").display());
+    first_error.map_or(Ok(()), Err)
+}
+
+fn check(path: &Path, set: &[(String, String)]) -> Result<()> {
+    let loaded = case::load(path, set)?;
+    let s = setup_of(&loaded)?;
+    let m = &s.mixture;
+    let hm = &m.solid;
+    println!("{}: valid", path.display());
+    println!("model            confined-1d, flow = {}", match m.flow { crate::material::FlowLaw::Darcy => "darcy", _ => "forchheimer" });
+    println!("solid            Holmes–Mow: Hm = {:.6e} Pa, b = {}, alpha0 = {:.6e} Pa, alpha1 = {:.6}, alpha2 = {:.6}", hm.hm(), hm.b, hm.alpha0, hm.alpha1, hm.alpha2);
+    println!("mixture          phi_sR = {}", m.phi_sR);
+    let c = &m.conductivity;
+    println!("conductivity     k0R = {:?} m^4/(N s), m0 = {}, m1 = {}, k1R = {:e} m^4/(N s)", c.k0R, c.m0, c.m1, c.k1R);
+    if let crate::material::FlowLaw::Forchheimer { beta, rho_f } = m.flow {
+        println!("forchheimer      beta = {beta:?}, rho_f = {rho_f} kg/m^3");
+    }
+    println!("load             {:?} (nominal traction, Pa)", s.load);
+    println!("geometry         L = {:e} m", s.length);
+    println!("time             t_end = {} s, rtol = {:e}, atol = {:e}", s.t_end, s.rtol, s.atol);
+    println!("output           times = {:?} s", s.output_times);
+    println!("discretisation   {:?}, {} nodes, grading {}", s.scheme, s.nodes, s.grading);
+    if let Some(j) = confined1d::steady_j(&s) {
+        println!("steady state     J = {j:.6} under T(t_end) = {:.6e} Pa", s.load.traction(s.t_end));
+    }
+    Ok(())
+}
+
+pub fn laws_table() -> String {
+    let mut s = String::from("beta = c0 * kappa^c1 * phi_f^c2 * tau^c3   [1/m],  kappa = mu_f * k_eq [m^2]   (Table 1; c3 = 0)\n\n");
+    let _ = writeln!(s, "{:<16} {:<18} {:>12} {:>8} {:>8}", "name", "law", "c0", "c1", "c2");
+    for l in NamedBeta::ALL {
+        let (c0, c1, c2) = l.coefficients();
+        let _ = writeln!(s, "{:<16} {:<18} {:>12.5e} {:>8.4} {:>8.4}", l.name(), l.authors(), c0, c1, c2);
+    }
+    s.push_str("\nAlso: forchheimer.beta = { c0, c1, c2, c3, tau } (custom) or a number (constant beta, 1/m);\nmodel.flow = \"darcy\" for f = 1.\n");
+    s
+}
+
+/// The bench's reference discretisation: far finer in space and time than
+/// any default, so its own error is well below the 3-digit target.
+/// "Converged to 3 significant digits": a relative deviation ≤ 1e-3, i.e.
+/// within one unit of the third digit.
+pub const BENCH_TOLERANCE: f64 = 1e-3;
+
+pub const REFERENCE: [(&str, &str); 3] = [("discretisation.nodes", "2401"), ("discretisation.grading", "30"), ("time.rtol", "1e-8")];
+
+fn bench(path: &Path, repeat: usize, set: &[(String, String)]) -> Result<()> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let build = |law: &str, k: f64, extra: &[(String, String)]| -> Result<Setup> {
+        let o = run_overrides(extra, law, Some(k));
+        case::parse_case(&text, path, &o)?.setup(path)
+    };
+    let mut study = Vec::new();
+    for k in [1e-15, 1e-13] {
+        for l in NamedBeta::ALL {
+            study.push((l.name(), k, build(l.name(), k, set)?));
+        }
+    }
+    let fine: Vec<(String, String)> = REFERENCE.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect();
+    let reference: Vec<confined1d::Run> = study
+        .par_iter()
+        .map(|(l, k, _)| build(l, *k, &fine).map(|s| confined1d::run(&s)))
+        .collect::<Result<_>>()?;
+
+    println!("biphasic bench: {} ({} runs), {} threads, best of {repeat}", path.display(), study.len(), rayon::current_num_threads());
+    let mut best_serial = f64::INFINITY;
+    let mut best_parallel = f64::INFINITY;
+    let mut runs = Vec::new();
+    for _ in 0..repeat {
+        let t = std::time::Instant::now();
+        runs = study.iter().map(|(_, _, s)| confined1d::run(s)).collect();
+        best_serial = best_serial.min(t.elapsed().as_secs_f64());
+        let t = std::time::Instant::now();
+        let par: Vec<_> = study.par_iter().map(|(_, _, s)| confined1d::run(s)).collect();
+        best_parallel = best_parallel.min(t.elapsed().as_secs_f64());
+        drop(par);
+    }
+    println!("{:<16} {:>7} {:>9} {:>6} {:>5} {:>7} {:>9} {:>12} {:>9}", "beta_law", "k0r", "wall_ms", "steps", "rej", "newton", "mean_f", "mean_beta", "max_dev");
+    let mut worst: f64 = 0.0;
+    for (((l, k, _), r), rf) in study.iter().zip(&runs).zip(&reference) {
+        let dev_f = (r.mean_f - rf.mean_f).abs() / rf.mean_f;
+        let dev_b = match (r.mean_beta, rf.mean_beta) {
+            (Some(a), Some(b)) => (a - b).abs() / b,
+            _ => 0.0,
+        };
+        let dev = dev_f.max(dev_b);
+        worst = worst.max(dev);
+        println!(
+            "{:<16} {:>7.0e} {:>9.3} {:>6} {:>5} {:>7} {:>9.5} {:>12.5e} {:>9.1e}",
+            l,
+            k,
+            r.wall_seconds * 1e3,
+            r.stats.steps,
+            r.stats.rejected_steps,
+            r.stats.newton_iterations,
+            r.mean_f,
+            r.mean_beta.unwrap_or(f64::NAN),
+            dev
+        );
+        if let Some(e) = &r.failure {
+            return Err(Error::NoConvergence { t: 0.0, step: 0, dt: 0.0, dt_min: 0.0, reason: format!("bench run {l} k0R={k:e} failed: {e}") });
+        }
+    }
+    println!("total: {:.1} ms serial, {:.1} ms parallel", best_serial * 1e3, best_parallel * 1e3);
+    println!(
+        "largest relative deviation of <f>, <beta> from the reference (2401 nodes, grading 30, rtol 1e-8): {worst:.1e} ({})",
+        if worst <= BENCH_TOLERANCE { "within 1e-3: 3 significant digits" } else { "NOT converged to 3 significant digits" }
+    );
+    Ok(())
+}

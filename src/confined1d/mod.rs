@@ -1,0 +1,27 @@
+//! The 1D confined-compression column (MODEL §7.1).
+//!
+//! With `F = diag(1,1,J(Z,t))` the problem condenses to
+//! `∂J/∂t = −∂Q/∂Z`, `Q = −f K_ZZ ∂Psc(J)/∂Z` [53], impermeable bottom
+//! [54a] and a drained, loaded top where `Psc(J(L,t)) = T̄(t)` [54b]. The top
+//! node is therefore not an unknown: its J solves a scalar equation at each
+//! time ("Newton on the top node", as the paper does), and the unknowns are
+//! `J_0 … J_{N−1}`.
+//!
+//! Both spatial schemes are written as fluxes on "faces" between two
+//! neighbouring nodes, evaluated by one function that also gives the exact
+//! tridiagonal Jacobian:
+//! - `conservative` (default): vertex-centred finite volumes, the flux at
+//!   the midpoint of each cell with `J` averaged there; second order on
+//!   uniform and smoothly graded grids, and discretely mass-conservative,
+//!   so `d(top_displacement)/dt = −top_outflow` holds to integration accuracy.
+//! - `paper`: the scheme [57]–[59], `D_j = f_j k0_j/J_j` at node j with f_j
+//!   from the backward difference, a ghost node mirroring J at the bottom,
+//!   uniform nodes; first order.
+
+mod column;
+mod grid;
+mod run;
+
+pub use column::{ColumnModel, Snapshot};
+pub use grid::graded_nodes;
+pub use run::{nodes_of, run, steady_j, HistoryRow, Profile, Run, Scheme, Setup};

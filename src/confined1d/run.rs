@@ -1,0 +1,202 @@
+//! One 1D run: time integration, history rows, profiles and time–space means.
+
+use super::column::{ColumnModel, ColumnOde, Snapshot};
+use super::grid::graded_nodes;
+use crate::error::Error;
+use crate::load::LoadCurve;
+use crate::material::Mixture;
+use crate::solver::{integrate, Options, StepFailure, Stats};
+use serde::{Deserialize, Serialize};
+
+/// The spatial scheme of the column (see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Scheme {
+    Conservative,
+    Paper,
+}
+
+/// Everything a 1D run needs, already validated.
+#[derive(Clone, Debug)]
+pub struct Setup {
+    pub mixture: Mixture,
+    pub load: LoadCurve,
+    /// sample height L (m)
+    pub length: f64,
+    pub nodes: usize,
+    /// bottom cell / top cell size ratio (1 = uniform)
+    pub grading: f64,
+    pub scheme: Scheme,
+    /// end time (s)
+    pub t_end: f64,
+    pub rtol: f64,
+    pub atol: f64,
+    /// times (s) at which profiles are written; each is stepped onto
+    pub output_times: Vec<f64>,
+}
+
+/// One row of history.csv.
+#[derive(Clone, Debug, Serialize)]
+pub struct HistoryRow {
+    pub t: f64,
+    pub load: f64,
+    pub top_displacement: f64,
+    pub top_outflow: f64,
+    pub psc_bottom: f64,
+    pub j_bottom: f64,
+    pub p_bottom: f64,
+    pub mean_f: f64,
+    pub mean_beta: Option<f64>,
+}
+
+/// The state along the column at one output time.
+pub type Profile = Snapshot;
+
+/// The result of a run, complete or cut short by a failure.
+#[derive(Debug)]
+pub struct Run {
+    pub history: Vec<HistoryRow>,
+    pub profiles: Vec<Profile>,
+    /// ⟨f⟩ over [0, t] where t is the last accepted time (MODEL §7.2)
+    pub mean_f: f64,
+    pub mean_beta: Option<f64>,
+    pub stats: Stats,
+    pub wall_seconds: f64,
+    /// `None` when the run reached t_end.
+    pub failure: Option<Error>,
+}
+
+impl HistoryRow {
+    fn from(s: &Snapshot) -> Self {
+        HistoryRow {
+            t: s.t,
+            load: s.load,
+            top_displacement: s.top_displacement,
+            top_outflow: s.top_outflow,
+            psc_bottom: s.psc[0],
+            j_bottom: s.J[0],
+            p_bottom: s.p[0],
+            mean_f: s.mean_f,
+            mean_beta: s.mean_beta,
+        }
+    }
+}
+
+fn to_error(t: f64, step: usize, h: f64, h_min: f64, failure: StepFailure) -> Error {
+    match failure {
+        StepFailure::Compaction { location, j, phi_sr } => Error::Compaction { t, location, j, phi_sr },
+        StepFailure::Numerical(reason) => Error::NoConvergence { t, step, dt: h, dt_min: h_min, reason },
+    }
+}
+
+/// Run the column. Never panics on a failed solve: the rows computed so far
+/// are returned with the failure.
+pub fn run(setup: &Setup) -> Run {
+    let clock = std::time::Instant::now();
+    let z = graded_nodes(setup.length, setup.nodes, setup.grading);
+    let model = ColumnModel::new(setup.mixture.clone(), setup.load.clone(), setup.scheme, z);
+    let t_end = setup.t_end;
+
+    let mut stops: Vec<f64> = setup.load.breakpoints().into_iter().filter(|&t| t > 0.0 && t < t_end).collect();
+    stops.extend(setup.output_times.iter().copied().filter(|&t| t > 0.0 && t <= t_end));
+    stops.push(t_end);
+    stops.sort_by(f64::total_cmp);
+    stops.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * t_end);
+    let is_output = |t: f64| setup.output_times.iter().any(|&o| (o - t).abs() <= 1e-12 * t_end);
+
+    let options = Options {
+        rtol: setup.rtol,
+        atol: setup.atol,
+        h_initial: 1e-6 * t_end,
+        h_max: t_end,
+        h_min: 1e-12 * t_end,
+        max_newton: 10,
+    };
+    let mut stats = Stats::default();
+    let mut history = Vec::new();
+    let mut profiles = Vec::new();
+    let y0 = vec![0.0; model.unknowns()]; // ε = J − 1 = 0: J(Z, 0) = 1 [53]
+    let mut integral_f = 0.0;
+    let mut integral_beta = 0.0;
+    let mut t_reached = 0.0;
+    let mut observe_error: Option<StepFailure> = None;
+
+    let result = match model.snapshot(0.0, &y0) {
+        Err(e) => Err((0.0, 0.0, e)),
+        Ok(s0) => {
+            let mut last_means = (s0.mean_f, s0.mean_beta.unwrap_or(0.0));
+            history.push(HistoryRow::from(&s0));
+            if is_output(0.0) {
+                profiles.push(s0);
+            }
+            let mut ode = ColumnOde::new(&model);
+            integrate(&mut ode, 0.0, &y0, &stops, &options, &mut stats, |step| {
+                if observe_error.is_some() {
+                    return;
+                }
+                // ∫ mean dt over the step with the method's own weights
+                // (third order); stage 0 is the previous end state.
+                let mut add_f = step.b[0] * last_means.0;
+                let mut add_b = step.b[0] * last_means.1;
+                let last = step.stages.len() - 1;
+                for i in 1..=last {
+                    let ti = step.t_start + step.c[i] * step.h;
+                    let y = &step.stages[i];
+                    let res = if i == last { model.snapshot(ti, y).map(|s| (s.mean_f, s.mean_beta, Some(s))) } else { model.means(ti, y).map(|(f, b)| (f, b, None)) };
+                    match res {
+                        Ok((mf, mb, snap)) => {
+                            add_f += step.b[i] * mf;
+                            add_b += step.b[i] * mb.unwrap_or(0.0);
+                            if let Some(mut s) = snap {
+                                // Land exactly on the stop time in the output.
+                                s.t = step.t_start + step.h;
+                                last_means = (mf, mb.unwrap_or(0.0));
+                                history.push(HistoryRow::from(&s));
+                                if step.at_stop && is_output(s.t) {
+                                    profiles.push(s);
+                                }
+                            }
+                        }
+                        Err(e) => {
+                            observe_error = Some(e);
+                            return;
+                        }
+                    }
+                }
+                integral_f += step.h * add_f;
+                integral_beta += step.h * add_b;
+                t_reached = step.t_start + step.h;
+            })
+            .map(|_| ())
+        }
+    };
+
+    let failure = match (result, observe_error) {
+        (Err((t, h, e)), _) => Some(to_error(t, stats.steps, h, options.h_min, e)),
+        (Ok(()), Some(e)) => Some(to_error(t_reached, stats.steps, 0.0, options.h_min, e)),
+        (Ok(()), None) => None,
+    };
+    let darcy = matches!(setup.mixture.flow, crate::material::FlowLaw::Darcy);
+    let span = if t_reached > 0.0 { t_reached } else { 1.0 };
+    Run {
+        history,
+        profiles,
+        mean_f: if t_reached > 0.0 { integral_f / span } else { 1.0 },
+        mean_beta: if darcy { None } else { Some(integral_beta / span) },
+        stats,
+        wall_seconds: clock.elapsed().as_secs_f64(),
+        failure,
+    }
+}
+
+/// The uniform steady state under the final load: the root of
+/// `Psc(J) = T̄(t_end)` (MODEL §7: ≈ 0.801 for the paper's case).
+pub fn steady_j(setup: &Setup) -> Option<f64> {
+    let model = ColumnModel::new(setup.mixture.clone(), setup.load.clone(), setup.scheme, vec![0.0, 0.5 * setup.length, setup.length]);
+    model.top_j(setup.t_end).ok()
+}
+
+/// Node coordinates of a setup's grid.
+pub fn nodes_of(setup: &Setup) -> Vec<f64> {
+    graded_nodes(setup.length, setup.nodes, setup.grading)
+}

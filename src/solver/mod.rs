@@ -1,0 +1,6 @@
+//! Time integration and linear algebra that know no physics.
+
+pub mod esdirk;
+pub mod tridiagonal;
+
+pub use esdirk::{integrate, Options, StepFailure, StepView, Stats, StiffProblem};
