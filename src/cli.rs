@@ -31,7 +31,9 @@ pub struct Cli {
 #[derive(Subcommand, Debug)]
 pub enum Command {
     /// Run one case and write history.csv, profiles.csv and summary.json
-    #[command(after_help = "Example:\n  biphasic run cases/paper/confined_1d.toml --out results/tek --set conductivity.k0R=1e-15")]
+    #[command(
+        after_help = "Example:\n  biphasic run cases/paper/confined_1d.toml --out results/tek --set conductivity.k0R=1e-15"
+    )]
     Run {
         /// case file (TOML)
         case: PathBuf,
@@ -43,8 +45,10 @@ pub enum Command {
         set: Vec<String>,
     },
     /// Run a case for several β laws and k0R values in parallel
-    #[command(after_help = "Example:\n  biphasic sweep cases/paper/confined_1d.toml --beta all,darcy --k0r 1e-15,1e-14,1e-13 --out results/study\n\n\
-                            Writes OUT/sweep.csv and each run's files under OUT/runs/<law>_k0r<value>/.")]
+    #[command(
+        after_help = "Example:\n  biphasic sweep cases/paper/confined_1d.toml --beta all,darcy --k0r 1e-15,1e-14,1e-13 --out results/study\n\n\
+                            Writes OUT/sweep.csv and each run's files under OUT/runs/<law>_k0r<value>/."
+    )]
     Sweep {
         case: PathBuf,
         /// comma-separated β laws; `all` is the ten laws of Table 1, `darcy` is Darcy flow
@@ -59,7 +63,9 @@ pub enum Command {
         set: Vec<String>,
     },
     /// Validate a case and print the resolved parameters with units
-    #[command(after_help = "Example:\n  biphasic check cases/paper/confined_1d.toml --set solid.nu=0.1")]
+    #[command(
+        after_help = "Example:\n  biphasic check cases/paper/confined_1d.toml --set solid.nu=0.1"
+    )]
     Check {
         case: PathBuf,
         #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -90,7 +96,13 @@ fn overrides(set: &[String]) -> Result<Vec<(String, String)>> {
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Run { case, out, set } => run_case(&case, &out, &overrides(&set)?),
-        Command::Sweep { case, beta, k0r, out, set } => sweep(&case, &beta, k0r.as_deref(), &out, &overrides(&set)?),
+        Command::Sweep {
+            case,
+            beta,
+            k0r,
+            out,
+            set,
+        } => sweep(&case, &beta, k0r.as_deref(), &out, &overrides(&set)?),
         Command::Check { case, set } => check(&case, &overrides(&set)?),
         Command::Laws => {
             print!("{}", laws_table());
@@ -131,7 +143,10 @@ fn run_case(path: &Path, out: &Path, set: &[(String, String)]) -> Result<()> {
         f.top_outflow_peak,
         f.j_bottom_end
     );
-    println!("  wrote {}/{{history.csv, profiles.csv, summary.json}}", out.display());
+    println!(
+        "  wrote {}/{{history.csv, profiles.csv, summary.json}}",
+        out.display()
+    );
     match run.failure {
         Some(e) => Err(e),
         None => Ok(()),
@@ -160,11 +175,17 @@ fn sweep_runs(beta: &str, k0r: Option<&str>) -> Result<Vec<(String, Option<f64>)
             .split(',')
             .map(|s| match s.trim().parse::<f64>() {
                 Ok(v) if v > 0.0 && v.is_finite() => Ok(Some(v)),
-                _ => Err(Error::Argument { argument: format!("--k0r {s}"), message: "must be a positive number (m⁴/(N·s))".into() }),
+                _ => Err(Error::Argument {
+                    argument: format!("--k0r {s}"),
+                    message: "must be a positive number (m⁴/(N·s))".into(),
+                }),
             })
             .collect::<Result<_>>()?,
     };
-    Ok(ks.iter().flat_map(|k| laws.iter().map(move |l| (l.clone(), *k))).collect())
+    Ok(ks
+        .iter()
+        .flat_map(|k| laws.iter().map(move |l| (l.clone(), *k)))
+        .collect())
 }
 
 fn run_overrides(base: &[(String, String)], law: &str, k0r: Option<f64>) -> Vec<(String, String)> {
@@ -181,7 +202,13 @@ fn run_overrides(base: &[(String, String)], law: &str, k0r: Option<f64>) -> Vec<
     o
 }
 
-fn sweep(path: &Path, beta: &str, k0r: Option<&str>, out: &Path, set: &[(String, String)]) -> Result<()> {
+fn sweep(
+    path: &Path,
+    beta: &str,
+    k0r: Option<&str>,
+    out: &Path,
+    set: &[(String, String)],
+) -> Result<()> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
     let runs = sweep_runs(beta, k0r)?;
     // Parse and validate every run before any of them starts.
@@ -203,14 +230,27 @@ fn sweep(path: &Path, beta: &str, k0r: Option<&str>, out: &Path, set: &[(String,
             (run, written)
         })
         .collect();
-    let mut csv = String::from("beta_law,k0r,mean_beta,mean_f,top_outflow_peak,j_bottom_end,psc_bottom_end\n");
-    println!("{:<16} {:>9} {:>12} {:>8} {:>12} {:>8} {:>12} {:>7}", "beta_law", "k0r", "mean_beta", "mean_f", "outflow_peak", "J(0,T)", "Psc(0,T)", "status");
+    let mut csv = String::from(
+        "beta_law,k0r,mean_beta,mean_f,top_outflow_peak,j_bottom_end,psc_bottom_end\n",
+    );
+    println!(
+        "{:<16} {:>9} {:>12} {:>8} {:>12} {:>8} {:>12} {:>7}",
+        "beta_law", "k0r", "mean_beta", "mean_f", "outflow_peak", "J(0,T)", "Psc(0,T)", "status"
+    );
     let mut first_error = None;
     for ((law, k, _, _), (run, written)) in prepared.iter().zip(results) {
         let f = Figures::of(&run);
         let mb = f.mean_beta.map_or(String::new(), |b| format!("{b:e}"));
-        let _ = writeln!(csv, "{law},{k:e},{mb},{:e},{:e},{:e},{:e}", f.mean_f, f.top_outflow_peak, f.j_bottom_end, f.psc_bottom_end);
-        let status = if run.failure.is_some() { "FAILED" } else { "ok" };
+        let _ = writeln!(
+            csv,
+            "{law},{k:e},{mb},{:e},{:e},{:e},{:e}",
+            f.mean_f, f.top_outflow_peak, f.j_bottom_end, f.psc_bottom_end
+        );
+        let status = if run.failure.is_some() {
+            "FAILED"
+        } else {
+            "ok"
+        };
         println!(
             "{:<16} {:>9.2e} {:>12} {:>8.4} {:>12.4e} {:>8.4} {:>12.4e} {:>7}",
             law,
@@ -227,7 +267,12 @@ fn sweep(path: &Path, beta: &str, k0r: Option<&str>, out: &Path, set: &[(String,
         }
     }
     io::write_atomic(&out.join("sweep.csv"), csv.as_bytes())?;
-    println!("wrote {} and {} runs under {}", out.join("sweep.csv").display(), prepared.len(), out.join("runs").display());
+    println!(
+        "wrote {} and {} runs under {}",
+        out.join("sweep.csv").display(),
+        prepared.len(),
+        out.join("runs").display()
+    );
     first_error.map_or(Ok(()), Err)
 }
 
@@ -237,31 +282,61 @@ fn check(path: &Path, set: &[(String, String)]) -> Result<()> {
     let m = &s.mixture;
     let hm = &m.solid;
     println!("{}: valid", path.display());
-    println!("model            confined-1d, flow = {}", match m.flow { crate::material::FlowLaw::Darcy => "darcy", _ => "forchheimer" });
+    println!(
+        "model            confined-1d, flow = {}",
+        match m.flow {
+            crate::material::FlowLaw::Darcy => "darcy",
+            _ => "forchheimer",
+        }
+    );
     println!("solid            Holmes–Mow: Hm = {:.6e} Pa, b = {}, alpha0 = {:.6e} Pa, alpha1 = {:.6}, alpha2 = {:.6}", hm.hm(), hm.b, hm.alpha0, hm.alpha1, hm.alpha2);
     println!("mixture          phi_sR = {}", m.phi_sR);
     let c = &m.conductivity;
-    println!("conductivity     k0R = {:?} m^4/(N s), m0 = {}, m1 = {}, k1R = {:e} m^4/(N s)", c.k0R, c.m0, c.m1, c.k1R);
+    println!(
+        "conductivity     k0R = {:?} m^4/(N s), m0 = {}, m1 = {}, k1R = {:e} m^4/(N s)",
+        c.k0R, c.m0, c.m1, c.k1R
+    );
     if let crate::material::FlowLaw::Forchheimer { beta, rho_f } = m.flow {
         println!("forchheimer      beta = {beta:?}, rho_f = {rho_f} kg/m^3");
     }
     println!("load             {:?} (nominal traction, Pa)", s.load);
     println!("geometry         L = {:e} m", s.length);
-    println!("time             t_end = {} s, rtol = {:e}, atol = {:e}", s.t_end, s.rtol, s.atol);
+    println!(
+        "time             t_end = {} s, rtol = {:e}, atol = {:e}",
+        s.t_end, s.rtol, s.atol
+    );
     println!("output           times = {:?} s", s.output_times);
-    println!("discretisation   {:?}, {} nodes, grading {}", s.scheme, s.nodes, s.grading);
+    println!(
+        "discretisation   {:?}, {} nodes, grading {}",
+        s.scheme, s.nodes, s.grading
+    );
     if let Some(j) = confined1d::steady_j(&s) {
-        println!("steady state     J = {j:.6} under T(t_end) = {:.6e} Pa", s.load.traction(s.t_end));
+        println!(
+            "steady state     J = {j:.6} under T(t_end) = {:.6e} Pa",
+            s.load.traction(s.t_end)
+        );
     }
     Ok(())
 }
 
 pub fn laws_table() -> String {
     let mut s = String::from("beta = c0 * kappa^c1 * phi_f^c2 * tau^c3   [1/m],  kappa = mu_f * k_eq [m^2]   (Table 1; c3 = 0)\n\n");
-    let _ = writeln!(s, "{:<16} {:<18} {:>12} {:>8} {:>8}", "name", "law", "c0", "c1", "c2");
+    let _ = writeln!(
+        s,
+        "{:<16} {:<18} {:>12} {:>8} {:>8}",
+        "name", "law", "c0", "c1", "c2"
+    );
     for l in NamedBeta::ALL {
         let (c0, c1, c2) = l.coefficients();
-        let _ = writeln!(s, "{:<16} {:<18} {:>12.5e} {:>8.4} {:>8.4}", l.name(), l.authors(), c0, c1, c2);
+        let _ = writeln!(
+            s,
+            "{:<16} {:<18} {:>12.5e} {:>8.4} {:>8.4}",
+            l.name(),
+            l.authors(),
+            c0,
+            c1,
+            c2
+        );
     }
     s.push_str("\nAlso: forchheimer.beta = { c0, c1, c2, c3, tau } (custom) or a number (constant beta, 1/m);\nmodel.flow = \"darcy\" for f = 1.\n");
     s
@@ -273,7 +348,11 @@ pub fn laws_table() -> String {
 /// within one unit of the third digit.
 pub const BENCH_TOLERANCE: f64 = 1e-3;
 
-pub const REFERENCE: [(&str, &str); 3] = [("discretisation.nodes", "2401"), ("discretisation.grading", "30"), ("time.rtol", "1e-8")];
+pub const REFERENCE: [(&str, &str); 3] = [
+    ("discretisation.nodes", "2401"),
+    ("discretisation.grading", "30"),
+    ("time.rtol", "1e-8"),
+];
 
 fn bench(path: &Path, repeat: usize, set: &[(String, String)]) -> Result<()> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
@@ -287,13 +366,21 @@ fn bench(path: &Path, repeat: usize, set: &[(String, String)]) -> Result<()> {
             study.push((l.name(), k, build(l.name(), k, set)?));
         }
     }
-    let fine: Vec<(String, String)> = REFERENCE.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect();
+    let fine: Vec<(String, String)> = REFERENCE
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
     let reference: Vec<confined1d::Run> = study
         .par_iter()
         .map(|(l, k, _)| build(l, *k, &fine).map(|s| confined1d::run(&s)))
         .collect::<Result<_>>()?;
 
-    println!("biphasic bench: {} ({} runs), {} threads, best of {repeat}", path.display(), study.len(), rayon::current_num_threads());
+    println!(
+        "biphasic bench: {} ({} runs), {} threads, best of {repeat}",
+        path.display(),
+        study.len(),
+        rayon::current_num_threads()
+    );
     let mut best_serial = f64::INFINITY;
     let mut best_parallel = f64::INFINITY;
     let mut runs = Vec::new();
@@ -302,11 +389,17 @@ fn bench(path: &Path, repeat: usize, set: &[(String, String)]) -> Result<()> {
         runs = study.iter().map(|(_, _, s)| confined1d::run(s)).collect();
         best_serial = best_serial.min(t.elapsed().as_secs_f64());
         let t = std::time::Instant::now();
-        let par: Vec<_> = study.par_iter().map(|(_, _, s)| confined1d::run(s)).collect();
+        let par: Vec<_> = study
+            .par_iter()
+            .map(|(_, _, s)| confined1d::run(s))
+            .collect();
         best_parallel = best_parallel.min(t.elapsed().as_secs_f64());
         drop(par);
     }
-    println!("{:<16} {:>7} {:>9} {:>6} {:>5} {:>7} {:>9} {:>12} {:>9}", "beta_law", "k0r", "wall_ms", "steps", "rej", "newton", "mean_f", "mean_beta", "max_dev");
+    println!(
+        "{:<16} {:>7} {:>9} {:>6} {:>5} {:>7} {:>9} {:>12} {:>9}",
+        "beta_law", "k0r", "wall_ms", "steps", "rej", "newton", "mean_f", "mean_beta", "max_dev"
+    );
     let mut worst: f64 = 0.0;
     for (((l, k, _), r), rf) in study.iter().zip(&runs).zip(&reference) {
         let dev_f = (r.mean_f - rf.mean_f).abs() / rf.mean_f;
@@ -329,10 +422,20 @@ fn bench(path: &Path, repeat: usize, set: &[(String, String)]) -> Result<()> {
             dev
         );
         if let Some(e) = &r.failure {
-            return Err(Error::NoConvergence { t: 0.0, step: 0, dt: 0.0, dt_min: 0.0, reason: format!("bench run {l} k0R={k:e} failed: {e}") });
+            return Err(Error::NoConvergence {
+                t: 0.0,
+                step: 0,
+                dt: 0.0,
+                dt_min: 0.0,
+                reason: format!("bench run {l} k0R={k:e} failed: {e}"),
+            });
         }
     }
-    println!("total: {:.1} ms serial, {:.1} ms parallel", best_serial * 1e3, best_parallel * 1e3);
+    println!(
+        "total: {:.1} ms serial, {:.1} ms parallel",
+        best_serial * 1e3,
+        best_parallel * 1e3
+    );
     println!(
         "largest relative deviation of <f>, <beta> from the reference (2401 nodes, grading 30, rtol 1e-8): {worst:.1e} ({})",
         if worst <= BENCH_TOLERANCE { "within 1e-3: 3 significant digits" } else { "NOT converged to 3 significant digits" }

@@ -74,7 +74,9 @@ impl LoadCurve {
         match self {
             LoadCurve::RampHold { t_ramp, .. } => vec![*t_ramp],
             LoadCurve::Step { .. } => vec![],
-            LoadCurve::Table { points } => points.iter().map(|p| p.0).filter(|&t| t > 0.0).collect(),
+            LoadCurve::Table { points } => {
+                points.iter().map(|p| p.0).filter(|&t| t > 0.0).collect()
+            }
         }
     }
 }
@@ -97,7 +99,9 @@ mod tests {
 
     #[test]
     fn table_interpolates_and_holds() {
-        let l = LoadCurve::Table { points: vec![(0.0, 0.0), (2.0, -4.0), (6.0, -2.0)] };
+        let l = LoadCurve::Table {
+            points: vec![(0.0, 0.0), (2.0, -4.0), (6.0, -2.0)],
+        };
         assert_eq!(l.traction(1.0), -2.0);
         assert_eq!(l.traction(4.0), -3.0);
         assert_eq!(l.traction(10.0), -2.0);

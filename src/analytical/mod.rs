@@ -27,7 +27,10 @@ impl LinearConsolidation {
         let mut s = 0.0;
         for n in 0..2000 {
             let l = self.lambda(n);
-            let term = 4.0 * if n % 2 == 0 { 1.0 } else { -1.0 } / ((2 * n + 1) as f64 * std::f64::consts::PI) * (l * z).cos() * (-l * l * self.c() * t).exp();
+            let term = 4.0 * if n % 2 == 0 { 1.0 } else { -1.0 }
+                / ((2 * n + 1) as f64 * std::f64::consts::PI)
+                * (l * z).cos()
+                * (-l * l * self.c() * t).exp();
             s += term;
             if term.abs() < 1e-17 && n > 5 {
                 break;
@@ -61,15 +64,33 @@ impl LinearConsolidation {
     /// superposition: a ramp is the integral of unit steps, so the response
     /// is `rate ∫₀^{min(t,t_ramp)} R_step(t − s) ds`, integrated here by
     /// Gauss–Legendre on subintervals (the step response is smooth for t > 0).
-    pub fn ramp(&self, rate: f64, t_ramp: f64, t: f64, unit_step_response: impl Fn(f64) -> f64) -> f64 {
+    pub fn ramp(
+        &self,
+        rate: f64,
+        t_ramp: f64,
+        t: f64,
+        unit_step_response: impl Fn(f64) -> f64,
+    ) -> f64 {
         let upper = t.min(t_ramp);
         if upper <= 0.0 {
             return 0.0;
         }
         // 5-point Gauss–Legendre on a graded set of panels toward s = t,
         // where the step response has its initial layer.
-        let nodes = [-0.906179845938664, -0.538469310105683, 0.0, 0.538469310105683, 0.906179845938664];
-        let weights = [0.236926885056189, 0.478628670499366, 0.568888888888889, 0.478628670499366, 0.236926885056189];
+        let nodes = [
+            -0.906179845938664,
+            -0.538469310105683,
+            0.0,
+            0.538469310105683,
+            0.906179845938664,
+        ];
+        let weights = [
+            0.236926885056189,
+            0.478628670499366,
+            0.568888888888889,
+            0.478628670499366,
+            0.236926885056189,
+        ];
         // τ = t − s ∈ [t − upper, t]; panels are graded (cubically) toward
         // the lower end, which is τ = 0 while the ramp is still rising.
         let panels = 200;
@@ -93,7 +114,11 @@ mod tests {
 
     #[test]
     fn series_limits() {
-        let s = LinearConsolidation { hm: 1e6, k0r: 1e-14, length: 1e-3 };
+        let s = LinearConsolidation {
+            hm: 1e6,
+            k0r: 1e-14,
+            length: 1e-3,
+        };
         // Early (t = 1 s: diffusion length 1e-4 m ≪ L) the bottom is
         // unstrained, ε(0) ~ erfc(5)·T/Hm ≈ 1e-15, and the top carries T/Hm.
         assert!(s.step_strain(-1e3, 0.0, 1.0).abs() < 1e-12);
@@ -110,7 +135,11 @@ mod tests {
     #[test]
     fn ramp_superposition_matches_closed_form_for_top_displacement() {
         // ∫₀^t u_step(τ) dτ has a closed form: integrate the series term by term.
-        let s = LinearConsolidation { hm: 1e6, k0r: 1e-14, length: 1e-3 };
+        let s = LinearConsolidation {
+            hm: 1e6,
+            k0r: 1e-14,
+            length: 1e-3,
+        };
         let (rate, t) = (-100.0, 3.0);
         let num = s.ramp(rate, 10.0, t, |tau| s.step_top_displacement(1.0, tau));
         let c = s.hm * s.k0r;

@@ -34,7 +34,9 @@ fn case_error(path: &Path, key: impl Into<String>, message: impl Into<String>) -
 pub fn parse_override_value(text: &str) -> toml::Value {
     let doc = format!("v = {text}");
     match doc.parse::<toml::Table>() {
-        Ok(mut t) => t.remove("v").unwrap_or_else(|| toml::Value::String(text.to_string())),
+        Ok(mut t) => t
+            .remove("v")
+            .unwrap_or_else(|| toml::Value::String(text.to_string())),
         Err(_) => toml::Value::String(text.to_string()),
     }
 }
@@ -43,7 +45,11 @@ pub fn parse_override_value(text: &str) -> toml::Value {
 fn set_dotted(root: &mut toml::Table, key: &str, value: toml::Value, path: &Path) -> Result<()> {
     let parts: Vec<&str> = key.split('.').collect();
     if parts.iter().any(|p| p.is_empty()) {
-        return Err(case_error(path, key, "--set needs a dotted key such as solid.Hm"));
+        return Err(case_error(
+            path,
+            key,
+            "--set needs a dotted key such as solid.Hm",
+        ));
     }
     let mut table = root;
     for (i, part) in parts[..parts.len() - 1].iter().enumerate() {
@@ -53,7 +59,11 @@ fn set_dotted(root: &mut toml::Table, key: &str, value: toml::Value, path: &Path
         table = match entry {
             toml::Value::Table(t) => t,
             _ => {
-                return Err(case_error(path, parts[..=i].join("."), "is a value, not a table, so it has no sub-keys"));
+                return Err(case_error(
+                    path,
+                    parts[..=i].join("."),
+                    "is a value, not a table, so it has no sub-keys",
+                ));
             }
         };
     }
@@ -64,7 +74,11 @@ fn set_dotted(root: &mut toml::Table, key: &str, value: toml::Value, path: &Path
 /// Parse case text (with its path for messages) and apply overrides.
 pub fn parse_case(text: &str, path: &Path, overrides: &[(String, String)]) -> Result<Case> {
     let mut doc: toml::Table = text.parse().map_err(|e: toml::de::Error| {
-        let msg = e.to_string().split_whitespace().collect::<Vec<_>>().join(" ");
+        let msg = e
+            .to_string()
+            .split_whitespace()
+            .collect::<Vec<_>>()
+            .join(" ");
         case_error(path, "(syntax)", msg)
     })?;
     for (key, value) in overrides {
@@ -72,8 +86,19 @@ pub fn parse_case(text: &str, path: &Path, overrides: &[(String, String)]) -> Re
     }
     serde_path_to_error::deserialize::<_, Case>(toml::Value::Table(doc)).map_err(|e| {
         let key = e.path().to_string();
-        let key = if key == "." { "(top level)".to_string() } else { key };
-        case_error(path, key, e.into_inner().to_string())
+        let key = if key == "." {
+            "(top level)".to_string()
+        } else {
+            key
+        };
+        // One line: serde's text may add "in `table`" on a line of its own.
+        let text = e.into_inner().to_string();
+        let message: Vec<&str> = text
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty() && !l.starts_with("in `"))
+            .collect();
+        case_error(path, key, message.join(" "))
     })
 }
 

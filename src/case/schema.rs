@@ -89,7 +89,10 @@ pub struct Fluid {
 impl Default for Fluid {
     /// The paper's Table 2 values (a water-like fluid at 2 mPa·s).
     fn default() -> Self {
-        Fluid { rho: 1000.0, mu: 2e-3 }
+        Fluid {
+            rho: 1000.0,
+            mu: 2e-3,
+        }
     }
 }
 

@@ -1,8 +1,8 @@
 //! Range checks and resolution of a [`Case`] into solver inputs. Every
 //! message names the dotted key, the offending value and what is allowed.
 
-use super::schema::*;
 use super::case_error;
+use super::schema::*;
 use crate::confined1d::{Scheme, Setup};
 use crate::error::Result;
 use crate::load::LoadCurve;
@@ -68,11 +68,21 @@ impl Case {
         let febio_given = s.e.is_some() || s.v.is_some() || s.beta.is_some();
         let poisson = "in (−1, 0.5)";
         match (hm_given, febio_given) {
-            (true, true) => c.fail("solid", "give either (Hm, nu, b) or FEBio's (E, v, beta), not both"),
-            (false, false) => c.fail("solid", "missing parameters: give (Hm, b) [and nu] or FEBio's (E, v, beta)"),
+            (true, true) => c.fail(
+                "solid",
+                "give either (Hm, nu, b) or FEBio's (E, v, beta), not both",
+            ),
+            (false, false) => c.fail(
+                "solid",
+                "missing parameters: give (Hm, b) [and nu] or FEBio's (E, v, beta)",
+            ),
             (true, false) => {
-                let Some(hm) = s.hm else { return c.fail("solid.Hm", "missing (aggregate modulus, Pa)") };
-                let Some(b) = s.b else { return c.fail("solid.b", "missing (exponential stiffening, > 0)") };
+                let Some(hm) = s.hm else {
+                    return c.fail("solid.Hm", "missing (aggregate modulus, Pa)");
+                };
+                let Some(b) = s.b else {
+                    return c.fail("solid.b", "missing (exponential stiffening, > 0)");
+                };
                 let hm = c.positive("solid.Hm", hm, "Pa")?;
                 let b = c.positive("solid.b", b, "dimensionless")?;
                 let nu = s.nu.unwrap_or(0.0);
@@ -98,29 +108,50 @@ impl Case {
             return Ok(K0Profile::Constant(c.positive(key, k, "m⁴/(N·s)")?));
         }
         let toml::Value::Table(t) = v else {
-            return c.fail(key, format!("{v} must be a number (m⁴/(N·s)) or a profile table"));
+            return c.fail(
+                key,
+                format!("{v} must be a number (m⁴/(N·s)) or a profile table"),
+            );
         };
         for k in t.keys() {
             if !["profile", "axis", "z", "values"].contains(&k.as_str()) {
-                return c.fail(&format!("{key}.{k}"), "unknown key; a profile has profile, axis, z, values");
+                return c.fail(
+                    &format!("{key}.{k}"),
+                    "unknown key; a profile has profile, axis, z, values",
+                );
             }
         }
         let axis = match t.get("axis").map(|a| a.as_str()) {
             None | Some(Some("z")) => Axis::Z,
             Some(other) => {
-                return c.fail(&format!("{key}.axis"), format!("{other:?}: the 1D column runs along \"z\""));
+                return c.fail(
+                    &format!("{key}.axis"),
+                    format!("{other:?}: the 1D column runs along \"z\""),
+                );
             }
         };
         let z = numbers(c, &format!("{key}.z"), t.get("z"))?;
         let values = numbers(c, &format!("{key}.values"), t.get("values"))?;
         if z.len() != values.len() || z.len() < 2 {
-            return c.fail(key, format!("z and values need the same length, at least 2 (got {} and {})", z.len(), values.len()));
+            return c.fail(
+                key,
+                format!(
+                    "z and values need the same length, at least 2 (got {} and {})",
+                    z.len(),
+                    values.len()
+                ),
+            );
         }
         if z.windows(2).any(|w| !(w[1] > w[0])) {
             return c.fail(&format!("{key}.z"), "must be strictly increasing (m)");
         }
-        if z.iter().any(|&zi| zi < -1e-12 * length || zi > length * (1.0 + 1e-12)) {
-            return c.fail(&format!("{key}.z"), format!("coordinates must lie in [0, L = {length}] m"));
+        if z.iter()
+            .any(|&zi| zi < -1e-12 * length || zi > length * (1.0 + 1e-12))
+        {
+            return c.fail(
+                &format!("{key}.z"),
+                format!("coordinates must lie in [0, L = {length}] m"),
+            );
         }
         for (i, &k) in values.iter().enumerate() {
             c.positive(&format!("{key}.values[{i}]"), k, "m⁴/(N·s)")?;
@@ -141,13 +172,19 @@ impl Case {
                 Ok(K0Profile::Exponential { axis, z, values })
             }
             Some("table") => Ok(K0Profile::Table { axis, z, values }),
-            other => c.fail(&format!("{key}.profile"), format!("{other:?}: expected \"linear\", \"exponential\" or \"table\"")),
+            other => c.fail(
+                &format!("{key}.profile"),
+                format!("{other:?}: expected \"linear\", \"exponential\" or \"table\""),
+            ),
         }
     }
 
     fn beta_law(&self, c: &Checker, mu_f: f64) -> Result<BetaLaw> {
         let Some(fo) = &self.forchheimer else {
-            return c.fail("forchheimer.beta", "missing: model.flow = \"forchheimer\" needs a β law (see `biphasic laws`)");
+            return c.fail(
+                "forchheimer.beta",
+                "missing: model.flow = \"forchheimer\" needs a β law (see `biphasic laws`)",
+            );
         };
         let tau = c.positive("forchheimer.tau", fo.tau, "dimensionless")?;
         let key = "forchheimer.beta";
@@ -156,31 +193,61 @@ impl Case {
                 Some(law) => Ok(BetaLaw::named(law, tau, mu_f)),
                 None => {
                     let names: Vec<&str> = NamedBeta::ALL.iter().map(|l| l.name()).collect();
-                    c.fail(key, format!("unknown law {name:?}; expected one of {}", names.join(", ")))
+                    c.fail(
+                        key,
+                        format!("unknown law {name:?}; expected one of {}", names.join(", ")),
+                    )
                 }
             },
             toml::Value::Table(t) => {
                 let get = |k: &str, default: Option<f64>| -> Result<f64> {
                     match t.get(k) {
-                        Some(v) => number(v).map_or_else(|| c.fail(&format!("{key}.{k}"), format!("{v} is not a number")), Ok),
-                        None => default.map_or_else(|| c.fail(&format!("{key}.{k}"), "missing"), Ok),
+                        Some(v) => number(v).map_or_else(
+                            || c.fail(&format!("{key}.{k}"), format!("{v} is not a number")),
+                            Ok,
+                        ),
+                        None => {
+                            default.map_or_else(|| c.fail(&format!("{key}.{k}"), "missing"), Ok)
+                        }
                     }
                 };
                 for k in t.keys() {
                     if !["c0", "c1", "c2", "c3", "tau"].contains(&k.as_str()) {
-                        return c.fail(&format!("{key}.{k}"), "unknown key; a custom law has c0, c1, c2, c3, tau");
+                        return c.fail(
+                            &format!("{key}.{k}"),
+                            "unknown key; a custom law has c0, c1, c2, c3, tau",
+                        );
                     }
                 }
                 let c0 = c.positive(&format!("{key}.c0"), get("c0", None)?, "the law's units")?;
                 let c1 = c.check(&format!("{key}.c1"), get("c1", None)?, true, "finite")?;
                 let c2 = c.check(&format!("{key}.c2"), get("c2", Some(0.0))?, true, "finite")?;
                 let c3 = c.check(&format!("{key}.c3"), get("c3", Some(0.0))?, true, "finite")?;
-                let tau = c.positive(&format!("{key}.tau"), get("tau", Some(tau))?, "dimensionless")?;
-                Ok(BetaLaw::Power { c0, c1, c2, c3, tau, mu_f })
+                let tau = c.positive(
+                    &format!("{key}.tau"),
+                    get("tau", Some(tau))?,
+                    "dimensionless",
+                )?;
+                Ok(BetaLaw::Power {
+                    c0,
+                    c1,
+                    c2,
+                    c3,
+                    tau,
+                    mu_f,
+                })
             }
             v => match number(v) {
-                Some(b) => Ok(BetaLaw::Constant(c.check(key, b, b >= 0.0, ">= 0 (1/m)")?)),
-                None => c.fail(key, format!("{v}: expected a law name, a custom table or a number")),
+                Some(b) => Ok(BetaLaw::Constant(c.check(
+                    key,
+                    b,
+                    b >= 0.0,
+                    ">= 0 (1/m)",
+                )?)),
+                None => c.fail(
+                    key,
+                    format!("{v}: expected a law name, a custom table or a number"),
+                ),
             },
         }
     }
@@ -199,37 +266,62 @@ impl Case {
                         };
                         Ok(LoadCurve::paper(gamma, rc, t_ramp))
                     }
-                    (None, Some(tr)) => Ok(LoadCurve::RampHold { peak: c.check("load.traction", tr, true, "finite (Pa)")?, t_ramp }),
-                    _ => c.fail("load", "a ramp-hold load needs exactly one of gamma (kg) or traction (Pa)"),
+                    (None, Some(tr)) => Ok(LoadCurve::RampHold {
+                        peak: c.check("load.traction", tr, true, "finite (Pa)")?,
+                        t_ramp,
+                    }),
+                    _ => c.fail(
+                        "load",
+                        "a ramp-hold load needs exactly one of gamma (kg) or traction (Pa)",
+                    ),
                 }
             }
             LoadKind::Step => {
                 c.absent("load.points", &l.points, "by a step load")?;
-                c.absent("load.gamma", &l.gamma, "by a step load (give traction in Pa)")?;
+                c.absent(
+                    "load.gamma",
+                    &l.gamma,
+                    "by a step load (give traction in Pa)",
+                )?;
                 c.absent("load.t_ramp", &l.t_ramp, "by a step load")?;
-                let tr = l.traction.map_or_else(|| c.fail("load.traction", "missing (Pa, negative in compression)"), Ok)?;
-                Ok(LoadCurve::Step { value: c.check("load.traction", tr, true, "finite (Pa)")? })
+                let tr = l.traction.map_or_else(
+                    || c.fail("load.traction", "missing (Pa, negative in compression)"),
+                    Ok,
+                )?;
+                Ok(LoadCurve::Step {
+                    value: c.check("load.traction", tr, true, "finite (Pa)")?,
+                })
             }
             LoadKind::Table => {
                 c.absent("load.gamma", &l.gamma, "by a table load")?;
                 c.absent("load.traction", &l.traction, "by a table load")?;
                 c.absent("load.t_ramp", &l.t_ramp, "by a table load")?;
-                let Some(points) = &l.points else { return c.fail("load.points", "missing: [[t, traction], …]") };
+                let Some(points) = &l.points else {
+                    return c.fail("load.points", "missing: [[t, traction], …]");
+                };
                 if points.len() < 2 {
                     return c.fail("load.points", "needs at least two [t, traction] points");
                 }
                 if points[0][0] != 0.0 {
-                    return c.fail("load.points", format!("must start at t = 0 (starts at {})", points[0][0]));
+                    return c.fail(
+                        "load.points",
+                        format!("must start at t = 0 (starts at {})", points[0][0]),
+                    );
                 }
                 for (i, p) in points.iter().enumerate() {
                     if !p[0].is_finite() || !p[1].is_finite() {
                         return c.fail(&format!("load.points[{i}]"), "must be finite");
                     }
                     if i > 0 && !(p[0] > points[i - 1][0]) {
-                        return c.fail(&format!("load.points[{i}]"), "times must be strictly increasing");
+                        return c.fail(
+                            &format!("load.points[{i}]"),
+                            "times must be strictly increasing",
+                        );
                     }
                 }
-                Ok(LoadCurve::Table { points: points.iter().map(|p| (p[0], p[1])).collect() })
+                Ok(LoadCurve::Table {
+                    points: points.iter().map(|p| (p[0], p[1])).collect(),
+                })
             }
         }
     }
@@ -249,9 +341,17 @@ impl Case {
 
         let k = &self.conductivity;
         if k.law == ConductivityLaw::Constant && (k.m0 != 0.0 || k.m1 != 0.0) {
-            return c.fail("conductivity.m0", "the constant law takes no m0/m1; use law = \"holmes-mow\"");
+            return c.fail(
+                "conductivity.m0",
+                "the constant law takes no m0/m1; use law = \"holmes-mow\"",
+            );
         }
-        for (key, v) in [("conductivity.m0", k.m0), ("conductivity.m1", k.m1), ("conductivity.m0_1", k.m0_1), ("conductivity.m1_1", k.m1_1)] {
+        for (key, v) in [
+            ("conductivity.m0", k.m0),
+            ("conductivity.m1", k.m1),
+            ("conductivity.m0_1", k.m0_1),
+            ("conductivity.m1_1", k.m1_1),
+        ] {
             c.check(key, v, v >= 0.0, ">= 0 (dimensionless)")?;
         }
         c.check("conductivity.k1R", k.k1r, k.k1r >= 0.0, ">= 0 (m⁴/(N·s))")?;
@@ -266,35 +366,64 @@ impl Case {
         };
         let flow = match self.model.flow {
             Flow::Darcy => FlowLaw::Darcy,
-            Flow::Forchheimer => FlowLaw::Forchheimer { beta: self.beta_law(c, mu)?, rho_f: rho },
+            Flow::Forchheimer => FlowLaw::Forchheimer {
+                beta: self.beta_law(c, mu)?,
+                rho_f: rho,
+            },
         };
         let load = self.load_curve(c)?;
 
         let t = &self.time;
         let t_end = c.positive("time.t_end", t.t_end, "s")?;
-        c.check("time.rtol", t.rtol, t.rtol > 0.0 && t.rtol <= 0.1, "in (0, 0.1]")?;
+        c.check(
+            "time.rtol",
+            t.rtol,
+            t.rtol > 0.0 && t.rtol <= 0.1,
+            "in (0, 0.1]",
+        )?;
         c.positive("time.atol", t.atol, "units of J")?;
         for (i, &ot) in self.output.times.iter().enumerate() {
-            c.check(&format!("output.times[{i}]"), ot, (0.0..=t_end).contains(&ot), &format!("in [0, t_end = {t_end}] s"))?;
+            c.check(
+                &format!("output.times[{i}]"),
+                ot,
+                (0.0..=t_end).contains(&ot),
+                &format!("in [0, t_end = {t_end}] s"),
+            )?;
         }
 
         let d = &self.discretisation;
         if d.nodes < 3 || d.nodes > 1_000_000 {
-            return c.fail("discretisation.nodes", format!("{} is out of range: must be in [3, 1000000]", d.nodes));
+            return c.fail(
+                "discretisation.nodes",
+                format!("{} is out of range: must be in [3, 1000000]", d.nodes),
+            );
         }
         let grading = match (d.scheme, d.grading) {
             (Scheme::Paper, Some(g)) if g != 1.0 => {
-                return c.fail("discretisation.grading", format!("{g}: the paper scheme [57]–[59] needs uniform nodes (grading = 1)"));
+                return c.fail(
+                    "discretisation.grading",
+                    format!("{g}: the paper scheme [57]–[59] needs uniform nodes (grading = 1)"),
+                );
             }
             (Scheme::Paper, _) => 1.0,
             (Scheme::Conservative, g) => {
                 let g = g.unwrap_or(DEFAULT_GRADING);
-                c.check("discretisation.grading", g, (1.0..=1e4).contains(&g), "in [1, 1e4]")?
+                c.check(
+                    "discretisation.grading",
+                    g,
+                    (1.0..=1e4).contains(&g),
+                    "in [1, 1e4]",
+                )?
             }
         };
 
         Ok(Setup {
-            mixture: Mixture { solid, conductivity, flow, phi_sR: phi },
+            mixture: Mixture {
+                solid,
+                conductivity,
+                flow,
+                phi_sR: phi,
+            },
             load,
             length,
             nodes: d.nodes,

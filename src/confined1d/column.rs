@@ -96,17 +96,44 @@ impl ColumnModel {
             }
             Scheme::Paper => {
                 let d = h[0]; // uniform, checked by the case validation
-                // Ghost face at the bottom: the mirror node J_{−1} = J_1 [59]
-                // gives Φ_0 = Q(J_0, (P_0 − P_1)/Δ), entering node 0 only.
-                faces.push(Face { l: 1, r: 0, wl: 0.0, wr: 1.0, inv_d: 1.0 / d, k0R: k0R_node[0], cl: 0.0, cr: 1.0 / d });
+                              // Ghost face at the bottom: the mirror node J_{−1} = J_1 [59]
+                              // gives Φ_0 = Q(J_0, (P_0 − P_1)/Δ), entering node 0 only.
+                faces.push(Face {
+                    l: 1,
+                    r: 0,
+                    wl: 0.0,
+                    wr: 1.0,
+                    inv_d: 1.0 / d,
+                    k0R: k0R_node[0],
+                    cl: 0.0,
+                    cr: 1.0 / d,
+                });
                 for j in 1..=n {
                     // Φ_j = Q(J_j, (P_j − P_{j−1})/Δ): coefficient at the upper node [57].
-                    faces.push(Face { l: j - 1, r: j, wl: 0.0, wr: 1.0, inv_d: 1.0 / d, k0R: k0R_node[j], cl: 1.0 / d, cr: 1.0 / d });
+                    faces.push(Face {
+                        l: j - 1,
+                        r: j,
+                        wl: 0.0,
+                        wr: 1.0,
+                        inv_d: 1.0 / d,
+                        k0R: k0R_node[j],
+                        cl: 1.0 / d,
+                        cr: 1.0 / d,
+                    });
                 }
                 top_volume = 0.0;
             }
         }
-        Self { mixture, load, scheme, z, weights, k0R_node, faces, top_volume }
+        Self {
+            mixture,
+            load,
+            scheme,
+            z,
+            weights,
+            k0R_node,
+            faces,
+            top_volume,
+        }
     }
 
     /// Number of unknowns (every node but the top one).
@@ -137,7 +164,9 @@ impl ColumnModel {
         while g(hi) < 0.0 {
             hi *= 2.0;
             if hi > 1e6 {
-                return Err(StepFailure::Numerical(format!("no J satisfies Psc(J) = {target:.4e} Pa")));
+                return Err(StepFailure::Numerical(format!(
+                    "no J satisfies Psc(J) = {target:.4e} Pa"
+                )));
             }
         }
         // Safeguarded Newton: a bisection step whenever Newton leaves the bracket.
@@ -182,7 +211,9 @@ impl ColumnModel {
         let phi = self.phi_sR();
         for (j, &v) in out.iter().enumerate() {
             if !v.is_finite() {
-                return Err(StepFailure::Numerical(format!("J is not finite at node {j}")));
+                return Err(StepFailure::Numerical(format!(
+                    "J is not finite at node {j}"
+                )));
             }
             if v <= phi {
                 return Err(StepFailure::Compaction {
@@ -248,11 +279,14 @@ impl ColumnModel {
         let mut g = vec![0.0; n + 1];
         for j in 1..n {
             let (h1, h2) = (z[j] - z[j - 1], z[j + 1] - z[j]);
-            g[j] = -h2 / (h1 * (h1 + h2)) * P[j - 1] + (h2 - h1) / (h1 * h2) * P[j] + h1 / (h2 * (h1 + h2)) * P[j + 1];
+            g[j] = -h2 / (h1 * (h1 + h2)) * P[j - 1]
+                + (h2 - h1) / (h1 * h2) * P[j]
+                + h1 / (h2 * (h1 + h2)) * P[j + 1];
         }
         if n >= 2 {
             let (h1, h2) = (z[n] - z[n - 1], z[n - 1] - z[n - 2]);
-            g[n] = (2.0 * h1 + h2) / (h1 * (h1 + h2)) * P[n] - (h1 + h2) / (h1 * h2) * P[n - 1] + h1 / (h2 * (h1 + h2)) * P[n - 2];
+            g[n] = (2.0 * h1 + h2) / (h1 * (h1 + h2)) * P[n] - (h1 + h2) / (h1 * h2) * P[n - 1]
+                + h1 / (h2 * (h1 + h2)) * P[n - 2];
         } else {
             g[n] = (P[n] - P[n - 1]) / (z[n] - z[n - 1]);
         }
@@ -317,7 +351,8 @@ impl ColumnModel {
             zeta[j] = zeta[j - 1] + 0.5 * (J[j] + J[j - 1]) * (self.z[j] - self.z[j - 1]);
         }
         let length = self.length();
-        let integral = |v: &[f64]| v.iter().zip(&self.weights).map(|(a, w)| a * w).sum::<f64>() / length;
+        let integral =
+            |v: &[f64]| v.iter().zip(&self.weights).map(|(a, w)| a * w).sum::<f64>() / length;
         let top_outflow = match self.scheme {
             // The top half-cell balance V_N J̇_N = Q_{N−½} − Q_L closes the
             // discrete mass balance; J̇_N follows from dT̄/dt = Psc'(J_N) J̇_N.
@@ -330,7 +365,8 @@ impl ColumnModel {
             // [46] with the backward difference at the top node.
             Scheme::Paper => {
                 let face = self.faces.last().expect("at least one face");
-                m.flux_uniaxial(J[n], (P[n] - P[n - 1]) * face.inv_d, face.k0R).Q
+                m.flux_uniaxial(J[n], (P[n] - P[n - 1]) * face.inv_d, face.k0R)
+                    .Q
             }
         };
         Ok(Snapshot {
@@ -339,7 +375,11 @@ impl ColumnModel {
             top_displacement: zeta[n] - length,
             top_outflow,
             mean_f: integral(&f),
-            mean_beta: if beta.is_empty() { None } else { Some(integral(&beta)) },
+            mean_beta: if beta.is_empty() {
+                None
+            } else {
+                Some(integral(&beta))
+            },
             p: P.iter().map(|v| v - load).collect(),
             psc: P,
             J,
@@ -385,14 +425,21 @@ impl StiffProblem for ColumnOde<'_> {
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), StepFailure> {
         let top = self.model.top_j(t)?;
         self.model.full(y, top, &mut self.J)?;
-        self.model.assemble(&self.J, &mut self.P, &mut self.dP, dy, None);
+        self.model
+            .assemble(&self.J, &mut self.P, &mut self.dP, dy, None);
         Ok(())
     }
 
     fn prepare(&mut self, t: f64, y: &[f64], c: f64) -> Result<(), StepFailure> {
         let top = self.model.top_j(t)?;
         self.model.full(y, top, &mut self.J)?;
-        self.model.assemble(&self.J, &mut self.P, &mut self.dP, &mut self.scratch, Some(&mut self.jac));
+        self.model.assemble(
+            &self.J,
+            &mut self.P,
+            &mut self.dP,
+            &mut self.scratch,
+            Some(&mut self.jac),
+        );
         self.lu
             .factor(&self.jac, c)
             .map_err(|row| StepFailure::Numerical(format!("singular Newton matrix at row {row}")))
@@ -422,7 +469,9 @@ mod tests {
             let n = model.unknowns();
             let t = 7.0;
             // A plausible mid-consolidation state: compressed near the top.
-            let y: Vec<f64> = (0..n).map(|j| -0.15 * (j as f64 / n as f64).powi(2)).collect();
+            let y: Vec<f64> = (0..n)
+                .map(|j| -0.15 * (j as f64 / n as f64).powi(2))
+                .collect();
             let mut ode = ColumnOde::new(&model);
             ode.prepare(t, &y, 1.0).unwrap();
             let jac = ode.jac.clone();
@@ -442,7 +491,11 @@ mod tests {
                 for r in 0..n {
                     let num = (fp[r] - fm[r]) / (2.0 * h);
                     // O(h²) truncation relative to the column's largest entry.
-                    assert!((num - col[r]).abs() < 1e-6 * scale, "{scheme:?} ({r},{c}): {num} vs {}", col[r]);
+                    assert!(
+                        (num - col[r]).abs() < 1e-6 * scale,
+                        "{scheme:?} ({r},{c}): {num} vs {}",
+                        col[r]
+                    );
                 }
             }
         }

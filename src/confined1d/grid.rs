@@ -6,7 +6,11 @@
 /// consolidation front asks for.
 pub fn graded_nodes(length: f64, nodes: usize, grading: f64) -> Vec<f64> {
     let cells = nodes - 1;
-    let q = if cells > 1 { grading.powf(-1.0 / (cells as f64 - 1.0)) } else { 1.0 };
+    let q = if cells > 1 {
+        grading.powf(-1.0 / (cells as f64 - 1.0))
+    } else {
+        1.0
+    };
     let sizes: Vec<f64> = (0..cells).map(|e| q.powi(e as i32)).collect();
     let total: f64 = sizes.iter().sum();
     let mut z = Vec::with_capacity(nodes);

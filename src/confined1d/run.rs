@@ -5,7 +5,7 @@ use super::grid::graded_nodes;
 use crate::error::Error;
 use crate::load::LoadCurve;
 use crate::material::Mixture;
-use crate::solver::{integrate, Options, StepFailure, Stats};
+use crate::solver::{integrate, Options, Stats, StepFailure};
 use serde::{Deserialize, Serialize};
 
 /// The spatial scheme of the column (see the module docs).
@@ -84,8 +84,23 @@ impl HistoryRow {
 
 fn to_error(t: f64, step: usize, h: f64, h_min: f64, failure: StepFailure) -> Error {
     match failure {
-        StepFailure::Compaction { location, j, phi_sr } => Error::Compaction { t, location, j, phi_sr },
-        StepFailure::Numerical(reason) => Error::NoConvergence { t, step, dt: h, dt_min: h_min, reason },
+        StepFailure::Compaction {
+            location,
+            j,
+            phi_sr,
+        } => Error::Compaction {
+            t,
+            location,
+            j,
+            phi_sr,
+        },
+        StepFailure::Numerical(reason) => Error::NoConvergence {
+            t,
+            step,
+            dt: h,
+            dt_min: h_min,
+            reason,
+        },
     }
 }
 
@@ -97,12 +112,28 @@ pub fn run(setup: &Setup) -> Run {
     let model = ColumnModel::new(setup.mixture.clone(), setup.load.clone(), setup.scheme, z);
     let t_end = setup.t_end;
 
-    let mut stops: Vec<f64> = setup.load.breakpoints().into_iter().filter(|&t| t > 0.0 && t < t_end).collect();
-    stops.extend(setup.output_times.iter().copied().filter(|&t| t > 0.0 && t <= t_end));
+    let mut stops: Vec<f64> = setup
+        .load
+        .breakpoints()
+        .into_iter()
+        .filter(|&t| t > 0.0 && t < t_end)
+        .collect();
+    stops.extend(
+        setup
+            .output_times
+            .iter()
+            .copied()
+            .filter(|&t| t > 0.0 && t <= t_end),
+    );
     stops.push(t_end);
     stops.sort_by(f64::total_cmp);
     stops.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * t_end);
-    let is_output = |t: f64| setup.output_times.iter().any(|&o| (o - t).abs() <= 1e-12 * t_end);
+    let is_output = |t: f64| {
+        setup
+            .output_times
+            .iter()
+            .any(|&o| (o - t).abs() <= 1e-12 * t_end)
+    };
 
     let options = Options {
         rtol: setup.rtol,
@@ -142,7 +173,13 @@ pub fn run(setup: &Setup) -> Run {
                 for i in 1..=last {
                     let ti = step.t_start + step.c[i] * step.h;
                     let y = &step.stages[i];
-                    let res = if i == last { model.snapshot(ti, y).map(|s| (s.mean_f, s.mean_beta, Some(s))) } else { model.means(ti, y).map(|(f, b)| (f, b, None)) };
+                    let res = if i == last {
+                        model
+                            .snapshot(ti, y)
+                            .map(|s| (s.mean_f, s.mean_beta, Some(s)))
+                    } else {
+                        model.means(ti, y).map(|(f, b)| (f, b, None))
+                    };
                     match res {
                         Ok((mf, mb, snap)) => {
                             add_f += step.b[i] * mf;
@@ -181,8 +218,17 @@ pub fn run(setup: &Setup) -> Run {
     Run {
         history,
         profiles,
-        mean_f: if t_reached > 0.0 { integral_f / span } else { 1.0 },
-        mean_beta: if darcy { None } else { Some(integral_beta / span) },
+        // Darcy is f ≡ 1 by definition; report it exactly, not with quadrature round-off.
+        mean_f: if darcy || t_reached == 0.0 {
+            1.0
+        } else {
+            integral_f / span
+        },
+        mean_beta: if darcy {
+            None
+        } else {
+            Some(integral_beta / span)
+        },
         stats,
         wall_seconds: clock.elapsed().as_secs_f64(),
         failure,
@@ -192,7 +238,12 @@ pub fn run(setup: &Setup) -> Run {
 /// The uniform steady state under the final load: the root of
 /// `Psc(J) = T̄(t_end)` (MODEL §7: ≈ 0.801 for the paper's case).
 pub fn steady_j(setup: &Setup) -> Option<f64> {
-    let model = ColumnModel::new(setup.mixture.clone(), setup.load.clone(), setup.scheme, vec![0.0, 0.5 * setup.length, setup.length]);
+    let model = ColumnModel::new(
+        setup.mixture.clone(),
+        setup.load.clone(),
+        setup.scheme,
+        vec![0.0, 0.5 * setup.length, setup.length],
+    );
     model.top_j(setup.t_end).ok()
 }
 

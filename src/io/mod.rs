@@ -8,9 +8,15 @@ use std::path::Path;
 
 /// Write `contents` to `path` atomically (temp file in the same folder, then rename).
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
     std::fs::write(&tmp, contents).map_err(|e| Error::io(&tmp, e))?;
     std::fs::rename(&tmp, path).map_err(|e| {
@@ -27,14 +33,28 @@ fn num(x: Option<f64>) -> String {
     }
 }
 
-pub const HISTORY_HEADER: &str = "t,load,top_displacement,top_outflow,psc_bottom,j_bottom,p_bottom,mean_f,mean_beta";
+pub const HISTORY_HEADER: &str =
+    "t,load,top_displacement,top_outflow,psc_bottom,j_bottom,p_bottom,mean_f,mean_beta";
 
 pub fn history_csv(rows: &[HistoryRow]) -> String {
     let mut s = String::from(HISTORY_HEADER);
     s.push('\n');
     for r in rows {
-        let cols = [r.t, r.load, r.top_displacement, r.top_outflow, r.psc_bottom, r.j_bottom, r.p_bottom, r.mean_f];
-        let line: Vec<String> = cols.iter().map(|&v| num(Some(v))).chain([num(r.mean_beta)]).collect();
+        let cols = [
+            r.t,
+            r.load,
+            r.top_displacement,
+            r.top_outflow,
+            r.psc_bottom,
+            r.j_bottom,
+            r.p_bottom,
+            r.mean_f,
+        ];
+        let line: Vec<String> = cols
+            .iter()
+            .map(|&v| num(Some(v)))
+            .chain([num(r.mean_beta)])
+            .collect();
         let _ = writeln!(s, "{}", line.join(","));
     }
     s
@@ -48,8 +68,14 @@ pub fn profiles_csv(profiles: &[Profile], z: &[f64]) -> String {
     for p in profiles {
         for j in 0..z.len() {
             let beta = p.beta.get(j).copied();
-            let cols = [p.t, z[j], p.J[j], p.psc[j], p.p[j], p.zeta[j], p.Q[j], p.f[j]];
-            let line: Vec<String> = cols.iter().map(|&v| num(Some(v))).chain([num(beta)]).collect();
+            let cols = [
+                p.t, z[j], p.J[j], p.psc[j], p.p[j], p.zeta[j], p.Q[j], p.f[j],
+            ];
+            let line: Vec<String> = cols
+                .iter()
+                .map(|&v| num(Some(v)))
+                .chain([num(beta)])
+                .collect();
             let _ = writeln!(s, "{}", line.join(","));
         }
     }
@@ -75,7 +101,11 @@ impl Figures {
         Figures {
             mean_f: run.mean_f,
             mean_beta: run.mean_beta,
-            top_outflow_peak: run.history.iter().map(|r| r.top_outflow).fold(f64::NEG_INFINITY, f64::max),
+            top_outflow_peak: run
+                .history
+                .iter()
+                .map(|r| r.top_outflow)
+                .fold(f64::NEG_INFINITY, f64::max),
             top_displacement_end: end(|r| r.top_displacement),
             j_bottom_end: end(|r| r.j_bottom),
             psc_bottom_end: end(|r| r.psc_bottom),
@@ -108,11 +138,28 @@ pub struct Summary<'a, C: serde::Serialize> {
 }
 
 /// Write history.csv, profiles.csv and summary.json into `dir`.
-pub fn write_run<C: serde::Serialize>(dir: &Path, run: &Run, z: &[f64], t_end: f64, j_steady: Option<f64>, case: &C) -> Result<()> {
-    write_atomic(&dir.join("history.csv"), history_csv(&run.history).as_bytes())?;
-    write_atomic(&dir.join("profiles.csv"), profiles_csv(&run.profiles, z).as_bytes())?;
+pub fn write_run<C: serde::Serialize>(
+    dir: &Path,
+    run: &Run,
+    z: &[f64],
+    t_end: f64,
+    j_steady: Option<f64>,
+    case: &C,
+) -> Result<()> {
+    write_atomic(
+        &dir.join("history.csv"),
+        history_csv(&run.history).as_bytes(),
+    )?;
+    write_atomic(
+        &dir.join("profiles.csv"),
+        profiles_csv(&run.profiles, z).as_bytes(),
+    )?;
     let summary = Summary {
-        status: if run.failure.is_none() { "completed" } else { "failed" },
+        status: if run.failure.is_none() {
+            "completed"
+        } else {
+            "failed"
+        },
         error: run.failure.as_ref().map(|e| e.to_string()),
         t_end,
         t_reached: run.history.last().map_or(0.0, |r| r.t),

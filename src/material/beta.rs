@@ -89,7 +89,14 @@ impl NamedBeta {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub enum BetaLaw {
     /// `β = c0 κ^c1 φf^c2 τ^c3`, κ in m², β in 1/m.
-    Power { c0: f64, c1: f64, c2: f64, c3: f64, tau: f64, mu_f: f64 },
+    Power {
+        c0: f64,
+        c1: f64,
+        c2: f64,
+        c3: f64,
+        tau: f64,
+        mu_f: f64,
+    },
     /// A constant β (1/m).
     Constant(f64),
 }
@@ -98,13 +105,27 @@ impl BetaLaw {
     /// One of Table 1's laws with tortuosity `tau` and fluid viscosity `mu_f` (Pa·s).
     pub fn named(law: NamedBeta, tau: f64, mu_f: f64) -> Self {
         let (c0, c1, c2) = law.coefficients();
-        BetaLaw::Power { c0, c1, c2, c3: 0.0, tau, mu_f }
+        BetaLaw::Power {
+            c0,
+            c1,
+            c2,
+            c3: 0.0,
+            tau,
+            mu_f,
+        }
     }
 
     /// `(β, ∂β/∂k_eq, ∂β/∂φf)` at `k_eq` (m⁴/(N·s)) and porosity `φf`.
     pub fn evaluate(&self, k_eq: f64, phi_f: f64) -> (f64, f64, f64) {
         match *self {
-            BetaLaw::Power { c0, c1, c2, c3, tau, mu_f } => {
+            BetaLaw::Power {
+                c0,
+                c1,
+                c2,
+                c3,
+                tau,
+                mu_f,
+            } => {
                 let kappa = mu_f * k_eq; // κ_eff [42]
                 let mut log = c1 * kappa.ln();
                 if c2 != 0.0 {

@@ -30,11 +30,23 @@ impl Axis {
 pub enum K0Profile {
     Constant(f64),
     /// Linear between `(z[0], values[0])` and `(z[1], values[1])`.
-    Linear { axis: Axis, z: [f64; 2], values: [f64; 2] },
+    Linear {
+        axis: Axis,
+        z: [f64; 2],
+        values: [f64; 2],
+    },
     /// Exponential (log-linear) between two values.
-    Exponential { axis: Axis, z: [f64; 2], values: [f64; 2] },
+    Exponential {
+        axis: Axis,
+        z: [f64; 2],
+        values: [f64; 2],
+    },
     /// Piecewise linear through `(z_i, values_i)`, `z` strictly increasing.
-    Table { axis: Axis, z: Vec<f64>, values: Vec<f64> },
+    Table {
+        axis: Axis,
+        z: Vec<f64>,
+        values: Vec<f64>,
+    },
 }
 
 impl K0Profile {
@@ -70,10 +82,15 @@ impl K0Profile {
     pub fn range(&self) -> (f64, f64) {
         let v: Vec<f64> = match self {
             K0Profile::Constant(k) => vec![*k],
-            K0Profile::Linear { values, .. } | K0Profile::Exponential { values, .. } => values.to_vec(),
+            K0Profile::Linear { values, .. } | K0Profile::Exponential { values, .. } => {
+                values.to_vec()
+            }
             K0Profile::Table { values, .. } => values.clone(),
         };
-        v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)))
+        v.iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            })
     }
 }
 
@@ -216,20 +233,35 @@ mod tests {
                 },
                 h,
             );
-            assert!((num - d[i]).abs() < 1e-6 * d[i].abs().max(keq / args[i] * 1e-6), "partial {i}");
+            assert!(
+                (num - d[i]).abs() < 1e-6 * d[i].abs().max(keq / args[i] * 1e-6),
+                "partial {i}"
+            );
         }
     }
 
     #[test]
     fn profiles() {
         let x = |z: f64| Vector3::new(0.0, 0.0, z);
-        let lin = K0Profile::Linear { axis: Axis::Z, z: [0.0, 2.0], values: [1.0, 3.0] };
+        let lin = K0Profile::Linear {
+            axis: Axis::Z,
+            z: [0.0, 2.0],
+            values: [1.0, 3.0],
+        };
         assert_eq!(lin.at(&x(1.0)), 2.0);
         assert_eq!(lin.at(&x(-1.0)), 1.0);
         assert_eq!(lin.at(&x(5.0)), 3.0);
-        let exp = K0Profile::Exponential { axis: Axis::Z, z: [0.0, 2.0], values: [1e-15, 1e-13] };
+        let exp = K0Profile::Exponential {
+            axis: Axis::Z,
+            z: [0.0, 2.0],
+            values: [1e-15, 1e-13],
+        };
         assert!((exp.at(&x(1.0)) - 1e-14).abs() < 1e-26);
-        let tab = K0Profile::Table { axis: Axis::Z, z: vec![0.0, 1.0, 3.0], values: vec![1.0, 2.0, 6.0] };
+        let tab = K0Profile::Table {
+            axis: Axis::Z,
+            z: vec![0.0, 1.0, 3.0],
+            values: vec![1.0, 2.0, 6.0],
+        };
         assert_eq!(tab.at(&x(2.0)), 4.0);
         assert_eq!(tab.at(&x(1.0)), 2.0);
         assert_eq!(tab.at(&x(9.0)), 6.0);

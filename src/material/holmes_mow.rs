@@ -166,7 +166,10 @@ mod tests {
             let num = fd::central(|e| energy(&(C + dir * e)), 1e-6);
             let ana = 0.5 * S.dot(&dir);
             // Central differences of O(ε²·W''') with ε = 1e-6 on W ~ 1e5 Pa.
-            assert!((num - ana).abs() < 1e-6 * S.norm().max(1.0), "{num} vs {ana}");
+            assert!(
+                (num - ana).abs() < 1e-6 * S.norm().max(1.0),
+                "{num} vs {ana}"
+            );
         }
     }
 
@@ -199,7 +202,11 @@ mod tests {
             let P = k.F * m.evaluate(&k).S;
             let (psc, dpsc) = m.uniaxial_stress(J);
             // Two evaluations of the same closed form: round-off of ~1e-16 Hm.
-            assert!((P[(2, 2)] - psc).abs() < 1e-8 * m.hm(), "J={J}: {} vs {psc}", P[(2, 2)]);
+            assert!(
+                (P[(2, 2)] - psc).abs() < 1e-8 * m.hm(),
+                "J={J}: {} vs {psc}",
+                P[(2, 2)]
+            );
             // Off-axis components of P are lateral confinement stresses:
             // present, but not part of [45].
             let num = fd::central(|e| m.uniaxial_stress(J + e).0, 1e-7);
@@ -227,7 +234,10 @@ mod tests {
     fn objectivity_of_s() {
         let m = paper();
         let F = sample_f();
-        let R = Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(Vector3::new(0.3, -0.5, 0.8)), 0.7);
+        let R = Rotation3::from_axis_angle(
+            &nalgebra::Unit::new_normalize(Vector3::new(0.3, -0.5, 0.8)),
+            0.7,
+        );
         let S1 = m.evaluate(&Kinematics::new(F).unwrap()).S;
         let S2 = m.evaluate(&Kinematics::new(R.matrix() * F).unwrap()).S;
         // S depends on C only, and C is invariant up to round-off.

@@ -227,7 +227,14 @@ mod tests {
 
     fn custom() -> FlowLaw {
         FlowLaw::Forchheimer {
-            beta: crate::material::BetaLaw::Power { c0: 2.9956e-4, c1: -1.2, c2: -1.5, c3: 1.0, tau: 1.3, mu_f: 2e-3 },
+            beta: crate::material::BetaLaw::Power {
+                c0: 2.9956e-4,
+                c1: -1.2,
+                c2: -1.5,
+                c3: 1.0,
+                tau: 1.3,
+                mu_f: 2e-3,
+            },
             rho_f: 1000.0,
         }
     }
@@ -265,7 +272,10 @@ mod tests {
                 let num = fd::central_vec(|t| m.flux(&k, &(H + e * t), 1e-13).Q, h);
                 let ana = p.dQ_dH.column(a);
                 // O(ε²) truncation with a relative step of 1e-6.
-                assert!((num - ana).norm() < 1e-6 * p.dQ_dH.norm(), "{name}: column {a}");
+                assert!(
+                    (num - ana).norm() < 1e-6 * p.dQ_dH.norm(),
+                    "{name}: column {a}"
+                );
             }
         }
     }
@@ -277,11 +287,20 @@ mod tests {
             let p = m.flux(&Kinematics::new(F).unwrap(), &H, 1e-13);
             let scale = p.Q.norm();
             for dir in fd::all_directions() {
-                let num = fd::central_vec(|t| m.flux(&Kinematics::new(F + dir * t).unwrap(), &H, 1e-13).Q, 1e-6);
-                let (i, j) = (0..9).map(|n| (n / 3, n % 3)).find(|&(i, j)| dir[(i, j)] == 1.0).unwrap();
+                let num = fd::central_vec(
+                    |t| m.flux(&Kinematics::new(F + dir * t).unwrap(), &H, 1e-13).Q,
+                    1e-6,
+                );
+                let (i, j) = (0..9)
+                    .map(|n| (n / 3, n % 3))
+                    .find(|&(i, j)| dir[(i, j)] == 1.0)
+                    .unwrap();
                 let ana = Vector3::new(p.dQ_dF[0][(i, j)], p.dQ_dF[1][(i, j)], p.dQ_dF[2][(i, j)]);
                 // Q varies on the scale of O(1) changes in F; ε = 1e-6.
-                assert!((num - ana).norm() < 1e-6 * scale, "{name}: dQ/dF_{i}{j}: {num} vs {ana}");
+                assert!(
+                    (num - ana).norm() < 1e-6 * scale,
+                    "{name}: dQ/dF_{i}{j}: {num} vs {ana}"
+                );
             }
         }
     }
@@ -291,7 +310,11 @@ mod tests {
         let (F, H) = sample();
         let k = Kinematics::new(F).unwrap();
         let p = paper_mixture(tek(), 0.0).flux(&k, &H, 1e-13);
-        assert!(p.f < 0.99 && p.f > 0.01, "sample should exercise Forchheimer: f = {}", p.f);
+        assert!(
+            p.f < 0.99 && p.f > 0.01,
+            "sample should exercise Forchheimer: f = {}",
+            p.f
+        );
         let asym = (p.dQ_dH - p.dQ_dH.transpose()).norm() / p.dQ_dH.norm();
         assert!(asym < 1e-12, "asymmetry {asym}");
     }
@@ -314,17 +337,33 @@ mod tests {
                 let p = m.flux(&k, &Vector3::new(0.0, 0.0, H), 1e-13);
                 let u = m.flux_uniaxial(J, H, 1e-13);
                 let tol = 1e-12;
-                assert!((p.Q[2] - u.Q).abs() <= tol * u.Q.abs().max(1e-30), "{name} Q");
-                assert!((p.dQ_dH[(2, 2)] - u.dQ_dH).abs() <= tol * u.dQ_dH.abs(), "{name} dQ/dH");
+                assert!(
+                    (p.Q[2] - u.Q).abs() <= tol * u.Q.abs().max(1e-30),
+                    "{name} Q"
+                );
+                assert!(
+                    (p.dQ_dH[(2, 2)] - u.dQ_dH).abs() <= tol * u.dQ_dH.abs(),
+                    "{name} dQ/dH"
+                );
                 // ∂Q_Z/∂F_zZ is dQ/dJ because J = F_zZ here.
                 let d3 = p.dQ_dF[2][(2, 2)];
-                assert!((d3 - u.dQ_dJ).abs() <= 1e-10 * u.dQ_dJ.abs().max(1e-30), "{name} dQ/dJ {d3} vs {}", u.dQ_dJ);
+                assert!(
+                    (d3 - u.dQ_dJ).abs() <= 1e-10 * u.dQ_dJ.abs().max(1e-30),
+                    "{name} dQ/dJ {d3} vs {}",
+                    u.dQ_dJ
+                );
                 assert!((p.f - u.f).abs() < 1e-14);
                 let n = fd::central(|e| m.flux_uniaxial(J + e, H, 1e-13).Q, 1e-7);
-                assert!((n - u.dQ_dJ).abs() <= 1e-6 * u.dQ_dJ.abs().max(1e-20), "{name} FD dQ/dJ");
+                assert!(
+                    (n - u.dQ_dJ).abs() <= 1e-6 * u.dQ_dJ.abs().max(1e-20),
+                    "{name} FD dQ/dJ"
+                );
                 if H != 0.0 {
                     let n = fd::central(|e| m.flux_uniaxial(J, H + e, 1e-13).Q, 1e-6 * H.abs());
-                    assert!((n - u.dQ_dH).abs() <= 1e-6 * u.dQ_dH.abs(), "{name} FD dQ/dH");
+                    assert!(
+                        (n - u.dQ_dH).abs() <= 1e-6 * u.dQ_dH.abs(),
+                        "{name} FD dQ/dH"
+                    );
                 }
             }
         }

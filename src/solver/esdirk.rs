@@ -27,7 +27,11 @@ pub trait StiffProblem {
 #[derive(Clone, Debug)]
 pub enum StepFailure {
     /// J ≤ φsR (or J ≤ 0) at a point.
-    Compaction { location: String, j: f64, phi_sr: f64 },
+    Compaction {
+        location: String,
+        j: f64,
+        phi_sr: f64,
+    },
     /// Anything else: a singular Newton matrix, a non-finite value,
     /// a Newton iteration that did not converge.
     Numerical(String),
@@ -36,8 +40,15 @@ pub enum StepFailure {
 impl std::fmt::Display for StepFailure {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            StepFailure::Compaction { location, j, phi_sr } => {
-                write!(f, "compaction at {location}: J = {j:.6} ≤ phi_sR = {phi_sr}")
+            StepFailure::Compaction {
+                location,
+                j,
+                phi_sr,
+            } => {
+                write!(
+                    f,
+                    "compaction at {location}: J = {j:.6} ≤ phi_sR = {phi_sr}"
+                )
             }
             StepFailure::Numerical(s) => f.write_str(s),
         }
@@ -99,7 +110,12 @@ pub fn tableau() -> ([f64; S], [[f64; S]; S], [f64; S], [f64; S]) {
     let a = [
         [0.0; S],
         [GAMMA, GAMMA, 0.0, 0.0],
-        [2746238789719.0 / 10658868560708.0, -640167445237.0 / 6845629431997.0, GAMMA, 0.0],
+        [
+            2746238789719.0 / 10658868560708.0,
+            -640167445237.0 / 6845629431997.0,
+            GAMMA,
+            0.0,
+        ],
         b,
     ];
     let bhat = [
@@ -168,7 +184,21 @@ pub fn integrate<P: StiffProblem>(
                 h
             };
 
-            match attempt(problem, t, h_step, &y, &c, &a, options, stats, &mut k, &mut stages, &mut z, &mut r, &mut fy) {
+            match attempt(
+                problem,
+                t,
+                h_step,
+                &y,
+                &c,
+                &a,
+                options,
+                stats,
+                &mut k,
+                &mut stages,
+                &mut z,
+                &mut r,
+                &mut fy,
+            ) {
                 Ok(()) => {
                     // Embedded error estimate: h Σ (b_i − b̂_i) k_i.
                     for i in 0..n {
@@ -180,7 +210,11 @@ pub fn integrate<P: StiffProblem>(
                     }
                     let err = weighted_rms(&r, &y, &stages[S - 1], options);
                     // Elementary controller for an embedded order of 2.
-                    let factor = if err > 0.0 { 0.9 * err.powf(-1.0 / 3.0) } else { 5.0 };
+                    let factor = if err > 0.0 {
+                        0.9 * err.powf(-1.0 / 3.0)
+                    } else {
+                        5.0
+                    };
                     if err <= 1.0 {
                         stats.steps += 1;
                         let t_new = if hit { stop } else { t + h_step };
@@ -197,9 +231,17 @@ pub fn integrate<P: StiffProblem>(
                         // Stiffly accurate: the last stage derivative is f(t_new, y_new).
                         let (first, rest) = k.split_at_mut(1);
                         first[0].copy_from_slice(&rest[S - 2]);
-                        let grow = if last_rejected { factor.min(1.0) } else { factor.min(5.0) };
+                        let grow = if last_rejected {
+                            factor.min(1.0)
+                        } else {
+                            factor.min(5.0)
+                        };
                         // Keep the controller's step if we only shortened to land.
-                        let base = if hit || h_step < h { h.max(h_step) } else { h_step };
+                        let base = if hit || h_step < h {
+                            h.max(h_step)
+                        } else {
+                            h_step
+                        };
                         h = (base * grow.max(0.2)).min(options.h_max);
                         last_rejected = false;
                     } else {
@@ -218,7 +260,11 @@ pub fn integrate<P: StiffProblem>(
                 }
             }
             if h < options.h_min {
-                return Err((t, h, StepFailure::Numerical("local error test keeps failing".into())));
+                return Err((
+                    t,
+                    h,
+                    StepFailure::Numerical("local error test keeps failing".into()),
+                ));
             }
         }
     }
@@ -272,16 +318,24 @@ fn attempt<P: StiffProblem>(
                 stages[i][m] += r[m];
             }
             if r.iter().any(|x| !x.is_finite()) {
-                return Err(StepFailure::Numerical(format!("non-finite Newton update in stage {i}")));
+                return Err(StepFailure::Numerical(format!(
+                    "non-finite Newton update in stage {i}"
+                )));
             }
             let norm = weighted_rms(r, y, &stages[i], o);
             let rate = norm / previous;
             if it > 0 && rate >= 0.9 {
-                return Err(StepFailure::Numerical(format!("Newton diverging in stage {i} (rate {rate:.2})")));
+                return Err(StepFailure::Numerical(format!(
+                    "Newton diverging in stage {i} (rate {rate:.2})"
+                )));
             }
             // Stop when the remaining error, ≈ rate/(1−rate)·|Δ|, is far
             // below the local error tolerance.
-            let remaining = if it == 0 { norm } else { rate / (1.0 - rate) * norm };
+            let remaining = if it == 0 {
+                norm
+            } else {
+                rate / (1.0 - rate) * norm
+            };
             if remaining < 0.05 || norm < 1e-10 {
                 converged = true;
                 break;
@@ -315,7 +369,9 @@ mod tests {
         }
         let bc: f64 = (0..S).map(|i| b[i] * c[i]).sum();
         let bc2: f64 = (0..S).map(|i| b[i] * c[i] * c[i]).sum();
-        let bac: f64 = (0..S).map(|i| b[i] * (0..S).map(|j| a[i][j] * c[j]).sum::<f64>()).sum();
+        let bac: f64 = (0..S)
+            .map(|i| b[i] * (0..S).map(|j| a[i][j] * c[j]).sum::<f64>())
+            .sum();
         // Third order: Σb = 1, Σbc = 1/2, Σbc² = 1/3, Σ b A c = 1/6.
         assert!((sum(&b) - 1.0).abs() < 1e-12);
         assert!((bc - 0.5).abs() < 1e-12);
@@ -372,15 +428,32 @@ mod tests {
     fn stiff_problem_error_falls_with_tolerance() {
         let mut errors = vec![];
         for &rtol in &[1e-4, 1e-6, 1e-8] {
-            let mut p = Prothero { lambda: 1e6, c: 0.0 };
-            let o = Options { rtol, atol: rtol, h_initial: 1e-6, h_max: 1.0, h_min: 1e-14, max_newton: 8 };
+            let mut p = Prothero {
+                lambda: 1e6,
+                c: 0.0,
+            };
+            let o = Options {
+                rtol,
+                atol: rtol,
+                h_initial: 1e-6,
+                h_max: 1.0,
+                h_min: 1e-14,
+                max_newton: 8,
+            };
             let mut st = Stats::default();
             let y = integrate(&mut p, 0.0, &[2.0], &[1.0, 3.0], &o, &mut st, |_| {}).unwrap();
             errors.push((y[0] - 3.0f64.cos()).abs());
-            assert!(st.steps < 2000, "stiffness must not limit the step: {} steps", st.steps);
+            assert!(
+                st.steps < 2000,
+                "stiffness must not limit the step: {} steps",
+                st.steps
+            );
         }
         // Global error tracks the tolerance (within a factor of 10) and falls.
-        assert!(errors[0] < 1e-3 && errors[1] < 1e-5 && errors[2] < 1e-7, "{errors:?}");
+        assert!(
+            errors[0] < 1e-3 && errors[1] < 1e-5 && errors[2] < 1e-7,
+            "{errors:?}"
+        );
         assert!(errors[2] < errors[1] && errors[1] < errors[0]);
     }
 }

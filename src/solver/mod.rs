@@ -3,4 +3,4 @@
 pub mod esdirk;
 pub mod tridiagonal;
 
-pub use esdirk::{integrate, Options, StepFailure, StepView, Stats, StiffProblem};
+pub use esdirk::{integrate, Options, Stats, StepFailure, StepView, StiffProblem};

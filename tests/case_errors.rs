@@ -1,0 +1,206 @@
+//! Bad input: every validation error names the file and the key, and says
+//! what is allowed. One assertion per message.
+
+use biphasic::case::parse_case;
+use std::path::Path;
+
+const PAPER: &str = include_str!("../cases/paper/confined_1d.toml");
+
+/// The error text for the paper case with `overrides`, or a panic if valid.
+fn error_of(overrides: &[(&str, &str)]) -> String {
+    let o: Vec<(String, String)> = overrides
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
+    let path = Path::new("cases/x.toml");
+    match parse_case(PAPER, path, &o).and_then(|c| c.setup(path).map(|_| ())) {
+        Ok(()) => panic!("{overrides:?} was accepted"),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn expect(overrides: &[(&str, &str)], key: &str, words: &str) {
+    let msg = error_of(overrides);
+    assert!(msg.starts_with("cases/x.toml: "), "no file in {msg:?}");
+    assert!(msg.contains(key), "key {key:?} missing in {msg:?}");
+    assert!(msg.contains(words), "{words:?} missing in {msg:?}");
+    assert!(!msg.contains('\n'), "not one line: {msg:?}");
+}
+
+#[test]
+fn unknown_keys_and_types() {
+    expect(&[("solid.Hmm", "1")], "solid", "unknown field `Hmm`");
+    expect(&[("solid.Hm", "\"big\"")], "solid.Hm", "invalid type");
+    expect(&[("model.kind", "\"2d\"")], "model.kind", "unknown variant");
+    expect(
+        &[("model.flow", "\"stokes\"")],
+        "model.flow",
+        "unknown variant",
+    );
+    expect(&[("output.times", "5")], "output.times", "invalid type");
+}
+
+#[test]
+fn syntax_error_names_the_file() {
+    let path = Path::new("cases/x.toml");
+    let e = parse_case("[model\nkind = 1", path, &[])
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("cases/x.toml: (syntax)"), "{e}");
+}
+
+#[test]
+fn solid_ranges() {
+    expect(&[("solid.Hm", "-5.0")], "solid.Hm", "must be > 0");
+    expect(&[("solid.b", "0.0")], "solid.b", "must be > 0");
+    expect(&[("solid.nu", "0.5")], "solid.nu", "in (−1, 0.5)");
+    expect(&[("solid.E", "1e6")], "solid", "not both");
+}
+
+#[test]
+fn mixture_and_fluid_ranges() {
+    expect(&[("mixture.phi_sR", "1.0")], "mixture.phi_sR", "in (0, 1)");
+    expect(&[("fluid.mu", "0.0")], "fluid.mu", "must be > 0");
+    expect(&[("fluid.rho", "-1.0")], "fluid.rho", "must be > 0");
+}
+
+#[test]
+fn conductivity_ranges() {
+    expect(
+        &[("conductivity.k0R", "-1e-13")],
+        "conductivity.k0R",
+        "must be > 0",
+    );
+    expect(
+        &[("conductivity.k0R", "\"high\"")],
+        "conductivity.k0R",
+        "must be a number",
+    );
+    expect(&[("conductivity.m0", "-1.0")], "conductivity.m0", ">= 0");
+    expect(
+        &[("conductivity.law", "\"constant\"")],
+        "conductivity.m0",
+        "constant law takes no m0/m1",
+    );
+    expect(
+        &[(
+            "conductivity.k0R",
+            "{ profile = \"linear\", z = [0.0, 2e-3], values = [1e-15] }",
+        )],
+        "conductivity.k0R",
+        "same length",
+    );
+    expect(
+        &[(
+            "conductivity.k0R",
+            "{ profile = \"cubic\", z = [0.0, 2e-3], values = [1e-15, 1e-13] }",
+        )],
+        "conductivity.k0R.profile",
+        "expected \"linear\"",
+    );
+    expect(
+        &[(
+            "conductivity.k0R",
+            "{ profile = \"table\", z = [0.0, 3e-3], values = [1e-15, 1e-13] }",
+        )],
+        "conductivity.k0R.z",
+        "must lie in [0, L",
+    );
+    expect(
+        &[(
+            "conductivity.k0R",
+            "{ profile = \"table\", axis = \"x\", z = [0.0, 2e-3], values = [1e-15, 1e-13] }",
+        )],
+        "conductivity.k0R.axis",
+        "runs along",
+    );
+    expect(
+        &[(
+            "conductivity.k0R",
+            "{ profile = \"table\", z = [1e-3, 0.0], values = [1e-15, 1e-13] }",
+        )],
+        "conductivity.k0R.z",
+        "strictly increasing",
+    );
+}
+
+#[test]
+fn beta_laws() {
+    expect(
+        &[("forchheimer.beta", "tekk")],
+        "forchheimer.beta",
+        "unknown law \"tekk\"; expected one of thauvin-mohanty",
+    );
+    expect(
+        &[("forchheimer.beta", "{ c1 = -1.0 }")],
+        "forchheimer.beta.c0",
+        "missing",
+    );
+    expect(
+        &[("forchheimer.beta", "{ c0 = 1.0, c1 = -1.0, c9 = 2.0 }")],
+        "forchheimer.beta.c9",
+        "unknown key",
+    );
+    expect(&[("forchheimer.beta", "-1.0")], "forchheimer.beta", ">= 0");
+    expect(
+        &[("forchheimer.tau", "0.0")],
+        "forchheimer.tau",
+        "must be > 0",
+    );
+}
+
+#[test]
+fn loads() {
+    expect(&[("load.t_ramp", "0.0")], "load.t_ramp", "must be > 0");
+    expect(&[("load.traction", "-1e5")], "load", "exactly one of gamma");
+    expect(
+        &[("load.kind", "step")],
+        "load.gamma",
+        "not used by a step load",
+    );
+    expect(
+        &[("load.kind", "table")],
+        "load.gamma",
+        "not used by a table load",
+    );
+    expect(&[("geometry.Rc", "0.0")], "geometry.Rc", "must be > 0");
+    expect(&[("geometry.L", "0.0")], "geometry.L", "must be > 0");
+}
+
+#[test]
+fn time_output_discretisation() {
+    expect(&[("time.t_end", "-1.0")], "time.t_end", "must be > 0");
+    expect(&[("time.rtol", "0.5")], "time.rtol", "in (0, 0.1]");
+    expect(
+        &[("output.times", "[10.0, 200.0]")],
+        "output.times[1]",
+        "in [0, t_end = 100] s",
+    );
+    expect(
+        &[("discretisation.nodes", "2")],
+        "discretisation.nodes",
+        "[3, 1000000]",
+    );
+    expect(
+        &[
+            ("discretisation.scheme", "paper"),
+            ("discretisation.grading", "10.0"),
+        ],
+        "discretisation.grading",
+        "uniform nodes",
+    );
+    expect(
+        &[("discretisation.grading", "0.5")],
+        "discretisation.grading",
+        "in [1, 1e4]",
+    );
+}
+
+#[test]
+fn dotted_override_into_a_value_is_refused() {
+    expect(
+        &[("solid.Hm.x", "1.0")],
+        "solid.Hm",
+        "is a value, not a table",
+    );
+}

@@ -1,0 +1,220 @@
+//! The `biphasic` binary end to end: files written, exit codes, one-line
+//! errors without backtraces, sweep output, every shipped case valid.
+
+mod common;
+use common::scratch_dir;
+use std::process::Command;
+
+fn biphasic(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_biphasic"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env("RUST_BACKTRACE", "1")
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn run_writes_the_three_files() {
+    let out = scratch_dir("run");
+    let o = biphasic(&[
+        "run",
+        "cases/paper/confined_1d.toml",
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "output.times=[10.0, 50.0, 100.0]",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let history = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    assert!(history.starts_with(
+        "t,load,top_displacement,top_outflow,psc_bottom,j_bottom,p_bottom,mean_f,mean_beta\n"
+    ));
+    let last = history.lines().last().unwrap();
+    assert!(
+        last.starts_with("1e2,"),
+        "history must end exactly at t_end: {last}"
+    );
+    for t in ["1e1,", "5e1,"] {
+        assert!(
+            history.lines().any(|l| l.starts_with(t)),
+            "no row at output time {t}"
+        );
+    }
+    let profiles = std::fs::read_to_string(out.join("profiles.csv")).unwrap();
+    assert!(profiles.starts_with("t,Z,J,psc,p,zeta,Q,f,beta\n"));
+    assert_eq!(
+        profiles.lines().count(),
+        1 + 3 * 161,
+        "three profiles of 161 nodes"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "mean_f",
+        "mean_beta",
+        "t_end",
+        "steps",
+        "rejected_steps",
+        "newton_iterations",
+        "wall_seconds",
+        "case",
+    ] {
+        assert!(summary.get(key).is_some(), "summary.json lacks {key}");
+    }
+    assert_eq!(summary["status"], "completed");
+    assert_eq!(
+        summary["case"]["output"]["times"][1], 50.0,
+        "the resolved case includes the override"
+    );
+    // No temporary files are left behind.
+    assert!(std::fs::read_dir(&out).unwrap().all(|e| !e
+        .unwrap()
+        .file_name()
+        .to_string_lossy()
+        .starts_with('.')));
+}
+
+#[test]
+fn bad_input_is_one_line_and_exit_code_3() {
+    let out = scratch_dir("bad");
+    let o = biphasic(&[
+        "run",
+        "cases/paper/confined_1d.toml",
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "solid.Hm=-1.0",
+    ]);
+    assert_eq!(o.status.code(), Some(3));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("cases/paper/confined_1d.toml: solid.Hm: -1 is out of range"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked") && !err.contains("backtrace"));
+    assert!(
+        !out.join("history.csv").exists(),
+        "nothing is written for an invalid case"
+    );
+
+    let o = biphasic(&["run", "no/such/case.toml", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(4));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no/such/case.toml"));
+
+    let o = biphasic(&[
+        "run",
+        "cases/paper/confined_1d.toml",
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "novalue",
+    ]);
+    assert_eq!(o.status.code(), Some(3));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("expected KEY=VALUE"));
+}
+
+#[test]
+fn compaction_is_reported_not_returned_as_a_result() {
+    // 2000 kg on the sample: far beyond what the matrix can bear before J = φsR.
+    let out = scratch_dir("compaction");
+    let o = biphasic(&[
+        "run",
+        "cases/paper/confined_1d.toml",
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "load.gamma=2000.0",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("compaction") && err.contains("phi_sR = 0.2"),
+        "{err}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["status"], "failed");
+    assert!(summary["t_reached"].as_f64().unwrap() < 10.0);
+}
+
+#[test]
+fn sweep_writes_table_and_runs() {
+    let out = scratch_dir("sweep");
+    let o = biphasic(&[
+        "sweep",
+        "cases/paper/confined_1d.toml",
+        "--beta",
+        "tek,jones,darcy",
+        "--k0r",
+        "1e-15,1e-13",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(
+        lines[0],
+        "beta_law,k0r,mean_beta,mean_f,top_outflow_peak,j_bottom_end,psc_bottom_end"
+    );
+    assert_eq!(lines.len(), 7);
+    let darcy = lines.iter().find(|l| l.starts_with("darcy,1e-13")).unwrap();
+    assert!(
+        darcy.starts_with("darcy,1e-13,,1e0,"),
+        "Darcy has no β and f = 1: {darcy}"
+    );
+    assert!(out.join("runs/tek_k0r1e-13/history.csv").exists());
+    let o = biphasic(&[
+        "sweep",
+        "cases/paper/confined_1d.toml",
+        "--beta",
+        "tekk",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(3));
+}
+
+#[test]
+fn every_shipped_case_validates() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases");
+    let mut n = 0;
+    for sub in std::fs::read_dir(&dir).unwrap() {
+        for f in std::fs::read_dir(sub.unwrap().path()).unwrap() {
+            let p = f.unwrap().path();
+            if p.extension().is_some_and(|e| e == "toml") {
+                let o = biphasic(&["check", p.to_str().unwrap()]);
+                assert!(
+                    o.status.success(),
+                    "{}: {}",
+                    p.display(),
+                    String::from_utf8_lossy(&o.stderr)
+                );
+                n += 1;
+            }
+        }
+    }
+    assert!(n >= 5, "found only {n} cases");
+}
+
+#[test]
+fn laws_lists_all_ten() {
+    let o = biphasic(&["laws"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    for name in [
+        "thauvin-mohanty",
+        "jones",
+        "ergun",
+        "geertsma",
+        "janicek-katz",
+        "pascal",
+        "tek",
+        "coles-hartman",
+        "li",
+        "aminian",
+    ] {
+        assert!(text.contains(name), "{name}");
+    }
+}

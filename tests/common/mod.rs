@@ -1,0 +1,91 @@
+//! Helpers shared by the verification tests.
+#![allow(dead_code)]
+
+use biphasic::case;
+use biphasic::confined1d::{self, HistoryRow, Run, Setup};
+use std::path::{Path, PathBuf};
+
+pub const PAPER_CASE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/cases/paper/confined_1d.toml");
+
+/// The shipped paper case with `--set`-style overrides, validated.
+pub fn paper_setup(overrides: &[(&str, &str)]) -> Setup {
+    let path = Path::new(PAPER_CASE);
+    let text = std::fs::read_to_string(path).unwrap();
+    let o: Vec<(String, String)> = overrides
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
+    case::parse_case(&text, path, &o)
+        .unwrap()
+        .setup(path)
+        .unwrap()
+}
+
+/// Run and insist that the run completed.
+pub fn run_ok(setup: &Setup) -> Run {
+    let r = confined1d::run(setup);
+    if let Some(e) = &r.failure {
+        panic!("run failed: {e}");
+    }
+    r
+}
+
+/// The history row at time `t` (an output time or breakpoint, stepped onto exactly).
+pub fn at(history: &[HistoryRow], t: f64) -> &HistoryRow {
+    history
+        .iter()
+        .find(|r| (r.t - t).abs() < 1e-9 * t.max(1.0))
+        .unwrap_or_else(|| panic!("no row at t = {t}"))
+}
+
+/// A fresh, empty folder under the system temp dir.
+pub fn scratch_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("biphasic-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Observed order from errors at successive halvings of the cell size.
+pub fn orders(errors: &[f64]) -> Vec<f64> {
+    errors.windows(2).map(|w| (w[0] / w[1]).log2()).collect()
+}
+
+/// A case from inline TOML text (named `inline.toml` in messages).
+pub fn setup_from(text: &str, overrides: &[(&str, &str)]) -> Setup {
+    let path = Path::new("inline.toml");
+    let o: Vec<(String, String)> = overrides
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
+    case::parse_case(text, path, &o)
+        .unwrap()
+        .setup(path)
+        .unwrap()
+}
+
+/// Linear-limit column: Darcy, constant k0R = 1e-14, Hm = 0.407 MPa, L = 2 mm.
+/// `LOAD` is appended by the caller.
+pub const LINEAR_BASE: &str = r#"
+[model]
+kind = "confined-1d"
+flow = "darcy"
+[solid]
+law = "holmes-mow"
+Hm = 0.407e6
+b = 1.105
+[mixture]
+phi_sR = 0.2
+[conductivity]
+law = "constant"
+k0R = 1e-14
+[geometry]
+L = 2e-3
+[time]
+t_end = 60.0
+rtol = 1e-6
+[output]
+times = [1.0, 5.0, 20.0, 60.0]
+[discretisation]
+nodes = 321
+"#;
