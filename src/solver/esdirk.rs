@@ -336,7 +336,7 @@ fn attempt<P: StiffProblem>(
             } else {
                 rate / (1.0 - rate) * norm
             };
-            if remaining < 0.05 || norm < 1e-10 {
+            if remaining < 0.1 || norm < 1e-10 {
                 converged = true;
                 break;
             }
