@@ -24,6 +24,14 @@ pub enum Error {
         message: String,
     },
 
+    /// A mesh file is malformed or unsupported.
+    #[error("{path}: {message}")]
+    Mesh { path: PathBuf, message: String },
+
+    /// A sparse factorization or solve failed or lost accuracy.
+    #[error("linear solver: {0}")]
+    LinearSolve(String),
+
     /// A command-line argument that clap cannot check by itself.
     #[error("{argument}: {message}")]
     Argument { argument: String, message: String },
@@ -54,7 +62,8 @@ impl Error {
     pub fn exit_code(&self) -> i32 {
         match self {
             Error::Compaction { .. } | Error::NoConvergence { .. } => 1,
-            Error::Case { .. } | Error::Argument { .. } => 3,
+            Error::Case { .. } | Error::Argument { .. } | Error::Mesh { .. } => 3,
+            Error::LinearSolve(_) => 1,
             Error::Io { .. } => 4,
         }
     }

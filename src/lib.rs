@@ -15,9 +15,11 @@ pub mod case;
 pub mod cli;
 pub mod confined1d;
 pub mod error;
+pub mod fe;
 pub mod io;
 pub mod load;
 pub mod material;
+pub mod mesh;
 pub mod solver;
 
 pub use error::{Error, Result};

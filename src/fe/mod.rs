@@ -1,0 +1,29 @@
+//! Finite-element building blocks that know no materials: the reference
+//! tetrahedron, P2/P1 bases, quadrature rules with their exact degree, and
+//! per-element geometry cached at the quadrature points.
+//!
+//! Reference tetrahedron: corners (0,0,0), (1,0,0), (0,1,0), (0,0,1), with
+//! barycentric coordinates L0 = 1 − ξ − η − ζ, L1 = ξ, L2 = η, L3 = ζ.
+//! Node order is gmsh's (see `mesh`).
+
+pub mod basis;
+pub mod geometry;
+pub mod quadrature;
+
+pub use geometry::{ElementGeometry, QuadPoint};
+
+use crate::mesh::Mesh;
+
+/// Reference volume of the mesh by quadrature (exact for curved P2 tets
+/// up to the rule's degree).
+pub fn mesh_volume(mesh: &Mesh) -> f64 {
+    mesh.tets
+        .iter()
+        .map(|t| {
+            let x: Vec<_> = t.iter().map(|&i| mesh.nodes[i]).collect();
+            ElementGeometry::new(&x)
+                .map(|g| g.volume())
+                .unwrap_or(f64::NAN)
+        })
+        .sum()
+}

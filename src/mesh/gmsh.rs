@@ -1,0 +1,435 @@
+//! gmsh MSH 4.1 (ASCII or binary, through mshio) and MSH 2.2 (ASCII, our
+//! own small reader). mshio ignores `$PhysicalNames`, which is text even in
+//! binary files, so we read that section ourselves for both versions.
+
+use super::{upgrade_to_p2, Face, Group, Mesh};
+use crate::error::{Error, Result};
+use nalgebra::Vector3;
+use std::collections::HashMap;
+use std::path::Path;
+
+fn mesh_error(path: &Path, message: impl Into<String>) -> Error {
+    Error::Mesh {
+        path: path.to_path_buf(),
+        message: message.into(),
+    }
+}
+
+/// gmsh element types that may appear and what we do with them.
+fn element_name(t: i64) -> &'static str {
+    match t {
+        1 => "2-node line",
+        2 => "3-node triangle",
+        3 => "4-node quadrangle",
+        4 => "4-node tetrahedron",
+        5 => "8-node hexahedron",
+        6 => "6-node prism",
+        7 => "5-node pyramid",
+        8 => "3-node line",
+        9 => "6-node triangle",
+        10 => "9-node quadrangle",
+        11 => "10-node tetrahedron",
+        12 => "27-node hexahedron",
+        13 => "18-node prism",
+        14 => "14-node pyramid",
+        15 => "point",
+        16 => "8-node quadrangle",
+        17 => "20-node hexahedron",
+        _ => "element",
+    }
+}
+
+/// What the reader collects before building the mesh.
+#[derive(Default)]
+struct Raw {
+    nodes: Vec<Vector3<f64>>,
+    tag_to_index: HashMap<u64, usize>,
+    /// (gmsh id, node tags, physical tag, order)
+    tets: Vec<(u64, Vec<u64>, i64)>,
+    tris: Vec<(Vec<u64>, i64)>,
+    names: HashMap<(usize, i64), String>,
+}
+
+/// `$PhysicalNames`: `dim tag "name"` lines.
+fn physical_names(bytes: &[u8], path: &Path) -> Result<HashMap<(usize, i64), String>> {
+    let mut out = HashMap::new();
+    let start = match find(bytes, b"$PhysicalNames") {
+        Some(s) => s,
+        None => return Ok(out),
+    };
+    let end = find(&bytes[start..], b"$EndPhysicalNames")
+        .map(|e| start + e)
+        .ok_or_else(|| mesh_error(path, "$PhysicalNames has no $EndPhysicalNames"))?;
+    let text = String::from_utf8_lossy(&bytes[start..end]);
+    for line in text.lines().skip(2) {
+        let line = line.trim();
+        if line.is_empty() {
+            continue;
+        }
+        let mut it = line.splitn(3, char::is_whitespace);
+        let (Some(d), Some(t), Some(n)) = (it.next(), it.next(), it.next()) else {
+            return Err(mesh_error(
+                path,
+                format!("bad $PhysicalNames line {line:?}"),
+            ));
+        };
+        let dim: usize = d
+            .parse()
+            .map_err(|_| mesh_error(path, format!("bad $PhysicalNames line {line:?}")))?;
+        let tag: i64 = t
+            .parse()
+            .map_err(|_| mesh_error(path, format!("bad $PhysicalNames line {line:?}")))?;
+        out.insert((dim, tag), n.trim().trim_matches('"').to_string());
+    }
+    Ok(out)
+}
+
+fn find(hay: &[u8], needle: &[u8]) -> Option<usize> {
+    hay.windows(needle.len()).position(|w| w == needle)
+}
+
+/// Read a gmsh mesh; 4-node tets are upgraded to 10-node ones.
+pub fn read(path: &Path) -> Result<Mesh> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let header = find(&bytes, b"$MeshFormat")
+        .ok_or_else(|| mesh_error(path, "not a gmsh file: no $MeshFormat"))?;
+    let version_text =
+        String::from_utf8_lossy(&bytes[header..(header + 64).min(bytes.len())]).into_owned();
+    let version: f64 = version_text
+        .lines()
+        .nth(1)
+        .and_then(|l| l.split_whitespace().next())
+        .and_then(|v| v.parse().ok())
+        .ok_or_else(|| mesh_error(path, "unreadable $MeshFormat"))?;
+    let mut raw = if (4.0..5.0).contains(&version) {
+        read_v4(&bytes, path)?
+    } else if (2.0..3.0).contains(&version) {
+        read_v2(&bytes, path)?
+    } else {
+        return Err(mesh_error(
+            path,
+            format!("MSH version {version} is not supported (use 4.1 or 2.2)"),
+        ));
+    };
+    raw.names = physical_names(&bytes, path)?;
+    build(raw, path)
+}
+
+fn read_v4(bytes: &[u8], path: &Path) -> Result<Raw> {
+    let msh = mshio::parse_msh_bytes(bytes).map_err(|e| {
+        mesh_error(
+            path,
+            format!(
+                "MSH 4.1 parse error: {}",
+                e.to_string().lines().next().unwrap_or("")
+            ),
+        )
+    })?;
+    let mut raw = Raw::default();
+    let nodes = msh
+        .data
+        .nodes
+        .ok_or_else(|| mesh_error(path, "no $Nodes section"))?;
+    // Dense tags: none stored, they run from min_node_tag in file order.
+    let mut next_tag = nodes.min_node_tag;
+    for block in &nodes.node_blocks {
+        let mut by_index: Vec<u64> = vec![0; block.nodes.len()];
+        match &block.node_tags {
+            Some(map) => {
+                for (&tag, &i) in map {
+                    by_index[i] = tag;
+                }
+            }
+            None => {
+                for t in by_index.iter_mut() {
+                    *t = next_tag;
+                    next_tag += 1;
+                }
+            }
+        }
+        for (i, n) in block.nodes.iter().enumerate() {
+            raw.tag_to_index.insert(by_index[i], raw.nodes.len());
+            raw.nodes.push(Vector3::new(n.x, n.y, n.z));
+        }
+    }
+    let entities = msh
+        .data
+        .entities
+        .ok_or_else(|| mesh_error(path, "no $Entities section (physical groups are needed)"))?;
+    let mut physical: HashMap<(i32, i32), i64> = HashMap::new();
+    for s in &entities.surfaces {
+        if let Some(&p) = s.physical_tags.first() {
+            physical.insert((2, s.tag), p as i64);
+        }
+    }
+    for v in &entities.volumes {
+        if let Some(&p) = v.physical_tags.first() {
+            physical.insert((3, v.tag), p as i64);
+        }
+    }
+    let elements = msh
+        .data
+        .elements
+        .ok_or_else(|| mesh_error(path, "no $Elements section"))?;
+    for block in &elements.element_blocks {
+        let dim = block.entity_dim;
+        if dim < 2 {
+            continue;
+        }
+        let t = block.element_type as i64;
+        let phys = physical.get(&(dim, block.entity_tag)).copied().unwrap_or(0);
+        for e in &block.elements {
+            push_element(
+                &mut raw,
+                path,
+                dim as usize,
+                t,
+                e.element_tag,
+                e.nodes.clone(),
+                phys,
+            )?;
+        }
+    }
+    Ok(raw)
+}
+
+fn push_element(
+    raw: &mut Raw,
+    path: &Path,
+    dim: usize,
+    t: i64,
+    id: u64,
+    nodes: Vec<u64>,
+    phys: i64,
+) -> Result<()> {
+    match (dim, t) {
+        (3, 4) | (3, 11) => raw.tets.push((id, nodes, phys)),
+        (2, 2) | (2, 9) => raw.tris.push((nodes, phys)),
+        (3, _) | (2, _) => {
+            return Err(mesh_error(path, format!("element {id} is a {} (gmsh type {t}); only 4- and 10-node tetrahedra and 3- and 6-node triangles are supported", element_name(t))));
+        }
+        _ => {}
+    }
+    Ok(())
+}
+
+/// A minimal MSH 2.2 ASCII reader: `$Nodes` and `$Elements`.
+fn read_v2(bytes: &[u8], path: &Path) -> Result<Raw> {
+    let text = std::str::from_utf8(bytes).map_err(|_| {
+        mesh_error(
+            path,
+            "MSH 2.2 binary files are not supported; save as ASCII or MSH 4.1",
+        )
+    })?;
+    if text
+        .lines()
+        .nth(1)
+        .map(|l| l.split_whitespace().nth(1) == Some("1"))
+        .unwrap_or(false)
+    {
+        return Err(mesh_error(
+            path,
+            "MSH 2.2 binary files are not supported; save as ASCII or MSH 4.1",
+        ));
+    }
+    let mut raw = Raw::default();
+    let mut lines = text.lines().enumerate();
+    let bad = |n: usize, what: &str| mesh_error(path, format!("line {}: {what}", n + 1));
+    while let Some((_, line)) = lines.next() {
+        match line.trim() {
+            "$Nodes" => {
+                let (n, count) = lines.next().ok_or_else(|| bad(0, "truncated $Nodes"))?;
+                let count: usize = count.trim().parse().map_err(|_| bad(n, "bad node count"))?;
+                for _ in 0..count {
+                    let (n, l) = lines.next().ok_or_else(|| bad(n, "truncated $Nodes"))?;
+                    let v: Vec<&str> = l.split_whitespace().collect();
+                    if v.len() < 4 {
+                        return Err(bad(n, "expected: tag x y z"));
+                    }
+                    let tag: u64 = v[0].parse().map_err(|_| bad(n, "bad node tag"))?;
+                    let c: Vec<f64> = v[1..4]
+                        .iter()
+                        .map(|s| s.parse::<f64>())
+                        .collect::<std::result::Result<_, _>>()
+                        .map_err(|_| bad(n, "bad coordinate"))?;
+                    raw.tag_to_index.insert(tag, raw.nodes.len());
+                    raw.nodes.push(Vector3::new(c[0], c[1], c[2]));
+                }
+            }
+            "$Elements" => {
+                let (n, count) = lines.next().ok_or_else(|| bad(0, "truncated $Elements"))?;
+                let count: usize = count
+                    .trim()
+                    .parse()
+                    .map_err(|_| bad(n, "bad element count"))?;
+                for _ in 0..count {
+                    let (n, l) = lines.next().ok_or_else(|| bad(n, "truncated $Elements"))?;
+                    let v: Vec<i64> = l
+                        .split_whitespace()
+                        .map(|s| s.parse::<i64>())
+                        .collect::<std::result::Result<_, _>>()
+                        .map_err(|_| bad(n, "bad element line"))?;
+                    if v.len() < 3 {
+                        return Err(bad(n, "bad element line"));
+                    }
+                    let (id, t, ntags) = (v[0] as u64, v[1], v[2] as usize);
+                    let phys = if ntags > 0 { v[3] } else { 0 };
+                    let nodes: Vec<u64> = v[3 + ntags..].iter().map(|&x| x as u64).collect();
+                    let dim = match t {
+                        4 | 5 | 6 | 7 | 11 | 12 | 13 | 14 | 17 => 3,
+                        2 | 3 | 9 | 10 | 16 => 2,
+                        _ => 0,
+                    };
+                    push_element(&mut raw, path, dim, t, id, nodes, phys)?;
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(raw)
+}
+
+fn build(raw: Raw, path: &Path) -> Result<Mesh> {
+    if raw.tets.is_empty() {
+        return Err(mesh_error(
+            path,
+            "no tetrahedra: the mesh has no volume elements",
+        ));
+    }
+    let mut groups: Vec<Group> = Vec::new();
+    let mut group_of = |dim: usize, tag: i64| -> usize {
+        if let Some(i) = groups.iter().position(|g| g.dim == dim && g.tag == tag) {
+            return i;
+        }
+        let name = raw
+            .names
+            .get(&(dim, tag))
+            .cloned()
+            .unwrap_or_else(|| format!("{tag}"));
+        groups.push(Group { name, dim, tag });
+        groups.len() - 1
+    };
+    let index = |tag: u64, what: &str| -> Result<usize> {
+        raw.tag_to_index.get(&tag).copied().ok_or_else(|| {
+            mesh_error(
+                path,
+                format!("{what} refers to node {tag}, which is not in $Nodes"),
+            )
+        })
+    };
+    let linear = raw.tets[0].1.len() == 4;
+    let mut mesh = Mesh {
+        nodes: raw.nodes.clone(),
+        ..Default::default()
+    };
+    let mut corner_tets: Vec<[usize; 4]> = Vec::new();
+    for (id, nodes, phys) in &raw.tets {
+        if (nodes.len() == 4) != linear {
+            return Err(mesh_error(
+                path,
+                format!("element {id}: the mesh mixes 4- and 10-node tetrahedra"),
+            ));
+        }
+        let idx: Vec<usize> = nodes
+            .iter()
+            .map(|&t| index(t, &format!("element {id}")))
+            .collect::<Result<_>>()?;
+        if linear {
+            corner_tets.push([idx[0], idx[1], idx[2], idx[3]]);
+        } else {
+            let mut a = [0; 10];
+            a.copy_from_slice(&idx);
+            mesh.tets.push(a);
+        }
+        mesh.tet_ids.push(*id);
+        mesh.tet_group.push(group_of(3, *phys));
+    }
+    let mut corner_tris: Vec<([usize; 3], usize)> = Vec::new();
+    for (nodes, phys) in &raw.tris {
+        let idx: Vec<usize> = nodes
+            .iter()
+            .map(|&t| index(t, "a boundary triangle"))
+            .collect::<Result<_>>()?;
+        let g = group_of(2, *phys);
+        if idx.len() == 3 {
+            corner_tris.push(([idx[0], idx[1], idx[2]], g));
+        } else {
+            let mut a = [0; 6];
+            a.copy_from_slice(&idx);
+            mesh.faces.push(Face { nodes: a, group: g });
+        }
+    }
+    mesh.groups = groups;
+    if linear {
+        upgrade_to_p2(&mut mesh, &corner_tets, &corner_tris);
+    } else if !corner_tris.is_empty() {
+        return Err(mesh_error(path, "10-node tetrahedra with 3-node boundary triangles: save the mesh with Mesh.ElementOrder = 2 throughout"));
+    }
+    super::topology::check_elements(&mesh).map_err(|m| mesh_error(path, m))?;
+    Ok(mesh)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two tets sharing a face, in MSH 2.2, with a named top face.
+    const V22: &str = "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$PhysicalNames\n2\n2 7 \"top\"\n3 9 \"volume\"\n$EndPhysicalNames\n$Nodes\n5\n10 0 0 0\n20 1 0 0\n30 0 1 0\n40 0 0 1\n50 1 1 1\n$EndNodes\n$Elements\n3\n1 4 2 9 1 10 20 30 40\n2 4 2 9 1 20 30 40 50\n3 2 2 7 3 20 30 50\n$EndElements\n";
+
+    fn write(name: &str, text: &str) -> std::path::PathBuf {
+        let p = std::env::temp_dir().join(format!("biphasic-{}-{name}", std::process::id()));
+        std::fs::write(&p, text).unwrap();
+        p
+    }
+
+    #[test]
+    fn reads_msh22_with_gappy_tags_and_upgrades() {
+        let p = write("two.msh", V22);
+        let m = read(&p).unwrap();
+        assert_eq!(m.tets.len(), 2);
+        // 5 corners + 9 distinct edges.
+        assert_eq!(m.nodes.len(), 14);
+        assert!(m.upgraded);
+        let top = m.group("top", 2).unwrap();
+        assert_eq!(m.faces.iter().filter(|f| f.group == top).count(), 1);
+        assert_eq!(m.group_nodes(top).len(), 6);
+        assert_eq!(m.group_names(3), vec!["volume".to_string()]);
+        // Edge node 4 of tet 0 is the midpoint of corners 0 and 1.
+        let t = m.tets[0];
+        assert!((m.nodes[t[4]] - (m.nodes[t[0]] + m.nodes[t[1]]) * 0.5).norm() < 1e-15);
+    }
+
+    #[test]
+    fn rejects_other_volume_elements_by_name() {
+        let text = V22.replace("2 4 2 9 1 20 30 40 50", "2 5 2 9 1 20 30 40 50 10 20 30 40");
+        let e = read(&write("hex.msh", &text)).unwrap_err().to_string();
+        assert!(
+            e.contains("element 2 is a 8-node hexahedron (gmsh type 5)"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn reports_inverted_elements_by_id() {
+        let text = V22.replace("1 4 2 9 1 10 20 30 40", "1 4 2 9 1 20 10 30 40");
+        let e = read(&write("inv.msh", &text)).unwrap_err().to_string();
+        assert!(e.contains("element 1") && e.contains("inverted"), "{e}");
+    }
+
+    #[test]
+    fn reads_shipped_meshes_v41() {
+        for (name, n_groups) in [
+            ("square_column.msh", 4),
+            ("cylinder_coarse.msh", 4),
+            ("cylinder_medium.msh", 4),
+        ] {
+            let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("meshes")
+                .join(name);
+            let m = read(&p).unwrap();
+            assert_eq!(m.groups.len(), n_groups, "{name}");
+            assert!(!m.upgraded);
+            assert!(m.group("top", 2).is_some() && m.group("bottom", 2).is_some());
+        }
+    }
+}
