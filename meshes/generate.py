@@ -3,38 +3,43 @@
     python -m venv .venv && .venv/bin/pip install gmsh
     .venv/bin/python meshes/generate.py
 
-Each entry: (source, output, size h in m, binary?).
+Each entry: (source, output, parameters, binary?). The parameters are
+prepended to a copy of the .geo (each .geo gives defaults with
+`If (!Exists(...))`), the same as `gmsh -setnumber NAME VALUE`.
 """
 import pathlib
+import tempfile
+
 import gmsh
 
 HERE = pathlib.Path(__file__).resolve().parent
 MESHES = [
-    ("cylinder.geo", "cylinder_coarse.msh", 0.8e-3, False),
-    ("cylinder.geo", "cylinder_medium.msh", 0.32e-3, True),
-    ("cylinder.geo", "cylinder_fine.msh", 0.22e-3, True),
-    ("square_column.geo", "square_column.msh", 0.5e-3, False),
+    # h: lateral element size (m); n: layers along z; q: thickness ratio of
+    # neighbouring layers (thinnest at the drained top).
+    ("cylinder.geo", "cylinder_coarse.msh", {"h": 1.5e-3, "n": 6, "q": 1.5}, False),
+    ("cylinder.geo", "cylinder_medium.msh", {"h": 1.5e-3, "n": 12, "q": 1.2}, True),
+    ("cylinder.geo", "cylinder_fine.msh", {"h": 0.8e-3, "n": 16, "q": 1.15}, True),
+    ("square_column.geo", "square_column.msh", {"h": 0.5e-3}, False),
 ]
 
 
 def main():
     gmsh.initialize()
     gmsh.option.setNumber("General.Terminal", 0)
-    for geo, out, h, binary in MESHES:
+    for geo, out, params, binary in MESHES:
         gmsh.clear()
-        gmsh.option.setNumber("General.NumThreads", 1)
-        gmsh.open(str(HERE / geo))
-        # The .geo's own default h is overridden here (equivalent to
-        # `gmsh -3 -clmin h -clmax h`).
-        gmsh.option.setNumber("Mesh.CharacteristicLengthMin", h)
-        gmsh.option.setNumber("Mesh.CharacteristicLengthMax", h)
+        header = "".join(f"{k} = {v!r};\n" for k, v in params.items())
+        with tempfile.TemporaryDirectory() as tmp:
+            src = pathlib.Path(tmp) / geo
+            src.write_text(header + (HERE / geo).read_text())
+            gmsh.open(str(src))
         gmsh.model.mesh.generate(3)
         gmsh.model.mesh.setOrder(2)
         gmsh.option.setNumber("Mesh.Binary", 1 if binary else 0)
         gmsh.option.setNumber("Mesh.MshFileVersion", 4.1)
         gmsh.write(str(HERE / out))
         nodes = len(gmsh.model.mesh.getNodes()[0])
-        print(f"{out}: h = {h:g} m, {nodes} nodes")
+        print(f"{out}: {params}, {nodes} nodes")
     gmsh.finalize()
 
 

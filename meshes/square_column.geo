@@ -3,7 +3,9 @@
 SetFactory("OpenCASCADE");
 W = 1e-3;
 L = 2e-3;
-h = 0.5e-3;
+If (!Exists(h))
+  h = 0.5e-3;
+EndIf
 Box(1) = {0, 0, 0, W, W, L};
 eps = 1e-7;
 top[] = Surface In BoundingBox{-eps, -eps, L - eps, W + eps, W + eps, L + eps};

@@ -73,6 +73,12 @@ pub enum Command {
     },
     /// List the β laws with their formulas and coefficients
     Laws,
+    /// Describe a gmsh mesh: counts, groups, bounding box, volume, quality
+    #[command(
+        name = "mesh-info",
+        after_help = "Example:\n  biphasic mesh-info meshes/cylinder_coarse.msh"
+    )]
+    MeshInfo { mesh: PathBuf },
     /// Time the paper's 20-run study (10 β laws × k0R ∈ {1e-15, 1e-13}) and check its accuracy
     #[command(after_help = "Example:\n  cargo run --release -- bench")]
     Bench {
@@ -104,6 +110,7 @@ pub fn run(cli: Cli) -> Result<()> {
             set,
         } => sweep(&case, &beta, k0r.as_deref(), &out, &overrides(&set)?),
         Command::Check { case, set } => check(&case, &overrides(&set)?),
+        Command::MeshInfo { mesh } => mesh_info(&mesh),
         Command::Laws => {
             print!("{}", laws_table());
             Ok(())
@@ -124,6 +131,25 @@ fn finish(setup: &Setup, run: &confined1d::Run, out: &Path, case: &case::Case) -
 
 fn run_case(path: &Path, out: &Path, set: &[(String, String)]) -> Result<()> {
     let loaded = case::load(path, set)?;
+    if loaded.case.model.kind == case::ModelKind::ThreeD {
+        let run = crate::run3d::run(&loaded, out, false)?;
+        let s = &run.stats;
+        println!(
+            "  {} steps ({} rejected), {} Newton iterations, {} factorizations; assembly {:.1} s, factorization {:.1} s, solve {:.1} s; wall {:.1} s, peak memory {:.0} MiB",
+            s.steps, s.rejected_steps, s.newton_iterations, s.factorizations, s.assembly_seconds, s.factor_seconds, s.solve_seconds, run.wall_seconds,
+            crate::run3d::peak_memory_mib().unwrap_or(f64::NAN)
+        );
+        println!(
+            "  <f> = {:.4}, <beta> = {}",
+            run.mean_f,
+            run.mean_beta.map_or("-".into(), |b| format!("{b:.4e} 1/m"))
+        );
+        println!(
+            "  wrote {}/{{result.pvd, result_*.vtu, history.csv, summary.json}}",
+            out.display()
+        );
+        return run.failure.map_or(Ok(()), Err);
+    }
     let setup = setup_of(&loaded)?;
     let run = confined1d::run(&setup);
     finish(&setup, &run, out, &loaded.case)?;
@@ -278,6 +304,33 @@ fn sweep(
 
 fn check(path: &Path, set: &[(String, String)]) -> Result<()> {
     let loaded = case::load(path, set)?;
+    if loaded.case.model.kind == case::ModelKind::ThreeD {
+        let s = loaded.case.setup_3d(path)?;
+        println!("{}: valid (3D)", path.display());
+        println!(
+            "mesh             {} nodes, {} tetrahedra, groups: {}",
+            s.mesh.nodes.len(),
+            s.mesh.tets.len(),
+            s.mesh
+                .groups
+                .iter()
+                .map(|g| g.name.clone())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        println!("boundaries       {:?}", s.boundaries);
+        println!(
+            "solid            Holmes–Mow: Hm = {:.6e} Pa, b = {}",
+            s.mixture.solid.hm(),
+            s.mixture.solid.b
+        );
+        println!("load             {:?} (nominal traction, Pa)", s.load);
+        println!(
+            "time             t_end = {} s, rtol = {:e}, dt_initial = {:e} s, dt_max = {:e} s",
+            s.controls.t_end, s.controls.rtol, s.controls.dt_initial, s.controls.dt_max
+        );
+        return Ok(());
+    }
     let s = setup_of(&loaded)?;
     let m = &s.mixture;
     let hm = &m.solid;
@@ -439,6 +492,56 @@ fn bench(path: &Path, repeat: usize, set: &[(String, String)]) -> Result<()> {
     println!(
         "largest relative deviation of <f>, <beta> from the reference (2401 nodes, grading 30, rtol 1e-8): {worst:.1e} ({})",
         if worst <= BENCH_TOLERANCE { "within 1e-3: 3 significant digits" } else { "NOT converged to 3 significant digits" }
+    );
+    Ok(())
+}
+
+fn mesh_info(path: &Path) -> Result<()> {
+    let m = crate::mesh::read(path)?;
+    let q = crate::mesh::Quality::of(&m);
+    let (lo, hi) = m.bounding_box();
+    println!(
+        "{}: {} nodes, {} tetrahedra (10-node{}), {} boundary triangles",
+        path.display(),
+        m.nodes.len(),
+        m.tets.len(),
+        if m.upgraded {
+            ", upgraded from 4-node"
+        } else {
+            ""
+        },
+        m.faces.len()
+    );
+    for (i, g) in m.groups.iter().enumerate() {
+        let count = if g.dim == 3 {
+            m.tet_group.iter().filter(|&&x| x == i).count()
+        } else {
+            m.faces.iter().filter(|f| f.group == i).count()
+        };
+        println!(
+            "  group {:<12} dim {} tag {:>3}: {count} {}",
+            g.name,
+            g.dim,
+            g.tag,
+            if g.dim == 3 {
+                "tetrahedra"
+            } else {
+                "triangles"
+            }
+        );
+    }
+    println!(
+        "bounding box     [{:.4e}, {:.4e}] × [{:.4e}, {:.4e}] × [{:.4e}, {:.4e}] m",
+        lo.x, hi.x, lo.y, hi.y, lo.z, hi.z
+    );
+    println!("volume           {:.6e} m³", q.total_volume);
+    println!(
+        "element volume   min {:.3e}, max {:.3e} m³",
+        q.min_volume, q.max_volume
+    );
+    println!(
+        "quality          worst edge ratio {:.2}, worst shape measure {:.3} (1 = regular)",
+        q.worst_edge_ratio, q.worst_shape
     );
     Ok(())
 }

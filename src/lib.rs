@@ -20,6 +20,8 @@ pub mod io;
 pub mod load;
 pub mod material;
 pub mod mesh;
+pub mod physics;
+pub mod run3d;
 pub mod solver;
 
 pub use error::{Error, Result};

@@ -16,6 +16,15 @@ pub struct Case {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub forchheimer: Option<Forchheimer>,
     pub geometry: Geometry,
+    /// 3D only: the mesh file
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mesh: Option<MeshInput>,
+    /// 3D only: boundary conditions by physical-group name
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub boundary: Vec<BoundaryInput>,
+    /// 3D only: Newton and step controls
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub solver: Option<SolverInput>,
     pub load: Load,
     pub time: Time,
     #[serde(default)]
@@ -30,6 +39,9 @@ pub enum ModelKind {
     /// The 1D confined-compression column (MODEL §7.1).
     #[serde(rename = "confined-1d")]
     Confined1d,
+    /// The 3D Taylor–Hood solver on a gmsh mesh (MODEL §6).
+    #[serde(rename = "3d")]
+    ThreeD,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
@@ -151,9 +163,9 @@ fn one() -> f64 {
 #[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Geometry {
-    /// sample height L (m)
-    #[serde(rename = "L")]
-    pub length: f64,
+    /// sample height L (m); required by the 1D column
+    #[serde(rename = "L", default, skip_serializing_if = "Option::is_none")]
+    pub length: Option<f64>,
     /// sample radius Rc (m); needed by the ramp-hold load (force → traction)
     #[serde(rename = "Rc", default, skip_serializing_if = "Option::is_none")]
     pub rc: Option<f64>,
@@ -250,4 +262,55 @@ impl Default for Discretisation {
             grading: None,
         }
     }
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshInput {
+    /// gmsh .msh file (MSH 4.1 or 2.2), relative to the case file
+    pub file: String,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BoundaryKind {
+    /// components of u fixed at `value` (m)
+    Displacement,
+    /// p fixed at `value` (Pa); 0 is a drained face
+    Pressure,
+    /// nominal traction T̄(t) · direction, T̄ from [load]
+    Traction,
+    /// outward normal fluid flux Q·N = value (m/s)
+    NormalFlux,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoundaryInput {
+    /// physical surface group name in the mesh
+    pub group: String,
+    pub kind: BoundaryKind,
+    /// displacement: which of "x", "y", "z"
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub components: Option<Vec<String>>,
+    /// displacement (m, one per listed component, or one for all), pressure (Pa), normal-flux (m/s)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub value: Option<toml::Value>,
+    /// traction: unit direction of T̄ (default [0, 0, 1]: T̄ < 0 pushes along −z)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub direction: Option<[f64; 3]>,
+}
+
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolverInput {
+    /// first step (s); default t_end/1000
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dt_initial: Option<f64>,
+    /// largest step (s); default t_end/10
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dt_max: Option<f64>,
+    /// Newton iterations per step before the step is retried smaller; default 12
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_newton: Option<usize>,
 }

@@ -8,6 +8,7 @@ use crate::error::Result;
 use crate::load::LoadCurve;
 use crate::material::conductivity::Axis;
 use crate::material::{BetaLaw, Conductivity, FlowLaw, HolmesMow, K0Profile, Mixture, NamedBeta};
+use crate::physics::problem::{Boundary, Controls, Setup3d};
 use std::path::Path;
 
 struct Checker<'a> {
@@ -59,7 +60,10 @@ fn numbers(c: &Checker, key: &str, v: Option<&toml::Value>) -> Result<Vec<f64>> 
 impl Case {
     /// Check every key once.
     pub fn validate(&self, path: &Path) -> Result<()> {
-        self.setup(path).map(|_| ())
+        match self.model.kind {
+            ModelKind::Confined1d => self.setup(path).map(|_| ()),
+            ModelKind::ThreeD => self.setup_3d(path).map(|_| ()),
+        }
     }
 
     fn solid_law(&self, c: &Checker) -> Result<HolmesMow> {
@@ -101,7 +105,9 @@ impl Case {
         }
     }
 
-    fn k0_profile(&self, c: &Checker, length: f64) -> Result<K0Profile> {
+    /// `range`: the 1D column's [0, L] along z, or `None` in 3D (any axis,
+    /// any coordinates).
+    fn k0_profile(&self, c: &Checker, range: Option<f64>) -> Result<K0Profile> {
         let key = "conductivity.k0R";
         let v = &self.conductivity.k0r;
         if let Some(k) = number(v) {
@@ -121,13 +127,21 @@ impl Case {
                 );
             }
         }
-        let axis = match t.get("axis").map(|a| a.as_str()) {
-            None | Some(Some("z")) => Axis::Z,
-            Some(other) => {
+        let axis = match (t.get("axis").map(|a| a.as_str()), range) {
+            (None, _) | (Some(Some("z")), _) => Axis::Z,
+            (Some(Some("x")), None) => Axis::X,
+            (Some(Some("y")), None) => Axis::Y,
+            (Some(other), Some(_)) => {
                 return c.fail(
                     &format!("{key}.axis"),
                     format!("{other:?}: the 1D column runs along \"z\""),
                 );
+            }
+            (Some(other), None) => {
+                return c.fail(
+                    &format!("{key}.axis"),
+                    format!("{other:?}: expected \"x\", \"y\" or \"z\""),
+                )
             }
         };
         let z = numbers(c, &format!("{key}.z"), t.get("z"))?;
@@ -145,13 +159,15 @@ impl Case {
         if z.windows(2).any(|w| !(w[1] > w[0])) {
             return c.fail(&format!("{key}.z"), "must be strictly increasing (m)");
         }
-        if z.iter()
-            .any(|&zi| zi < -1e-12 * length || zi > length * (1.0 + 1e-12))
-        {
-            return c.fail(
-                &format!("{key}.z"),
-                format!("coordinates must lie in [0, L = {length}] m"),
-            );
+        if let Some(length) = range {
+            if z.iter()
+                .any(|&zi| zi < -1e-12 * length || zi > length * (1.0 + 1e-12))
+            {
+                return c.fail(
+                    &format!("{key}.z"),
+                    format!("coordinates must lie in [0, L = {length}] m"),
+                );
+            }
         }
         for (i, &k) in values.iter().enumerate() {
             c.positive(&format!("{key}.values[{i}]"), k, "m⁴/(N·s)")?;
@@ -326,19 +342,16 @@ impl Case {
         }
     }
 
-    /// Validate everything and resolve the case into the 1D solver's inputs.
-    pub fn setup(&self, path: &Path) -> Result<Setup> {
-        let c = &Checker { path };
+    /// The parts every model shares: material, load, time, output.
+    fn common(&self, c: &Checker, profile_range: Option<f64>) -> Result<Common> {
         let solid = self.solid_law(c)?;
         let rho = c.positive("fluid.rho", self.fluid.rho, "kg/m³")?;
         let mu = c.positive("fluid.mu", self.fluid.mu, "Pa·s")?;
         let phi = self.mixture.phi_sr;
         let phi = c.check("mixture.phi_sR", phi, phi > 0.0 && phi < 1.0, "in (0, 1)")?;
-        let length = c.positive("geometry.L", self.geometry.length, "m")?;
         if let Some(rc) = self.geometry.rc {
             c.positive("geometry.Rc", rc, "m")?;
         }
-
         let k = &self.conductivity;
         if k.law == ConductivityLaw::Constant && (k.m0 != 0.0 || k.m1 != 0.0) {
             return c.fail(
@@ -356,7 +369,7 @@ impl Case {
         }
         c.check("conductivity.k1R", k.k1r, k.k1r >= 0.0, ">= 0 (m⁴/(N·s))")?;
         let conductivity = Conductivity {
-            k0R: self.k0_profile(c, length)?,
+            k0R: self.k0_profile(c, profile_range)?,
             m0: k.m0,
             m1: k.m1,
             k1R: k.k1r,
@@ -372,7 +385,6 @@ impl Case {
             },
         };
         let load = self.load_curve(c)?;
-
         let t = &self.time;
         let t_end = c.positive("time.t_end", t.t_end, "s")?;
         c.check(
@@ -390,7 +402,29 @@ impl Case {
                 &format!("in [0, t_end = {t_end}] s"),
             )?;
         }
+        Ok(Common {
+            mixture: Mixture {
+                solid,
+                conductivity,
+                flow,
+                phi_sR: phi,
+            },
+            load,
+            t_end,
+        })
+    }
 
+    /// Validate everything and resolve the case into the 1D solver's inputs.
+    pub fn setup(&self, path: &Path) -> Result<Setup> {
+        let c = &Checker { path };
+        if self.model.kind != ModelKind::Confined1d {
+            return c.fail("model.kind", "this is a 3D case; use setup_3d");
+        }
+        let Some(length) = self.geometry.length else {
+            return c.fail("geometry.L", "missing: the 1D column needs its height (m)");
+        };
+        let length = c.positive("geometry.L", length, "m")?;
+        let common = self.common(c, Some(length))?;
         let d = &self.discretisation;
         if d.nodes < 3 || d.nodes > 1_000_000 {
             return c.fail(
@@ -416,23 +450,197 @@ impl Case {
                 )?
             }
         };
-
         Ok(Setup {
-            mixture: Mixture {
-                solid,
-                conductivity,
-                flow,
-                phi_sR: phi,
-            },
-            load,
+            mixture: common.mixture,
+            load: common.load,
             length,
             nodes: d.nodes,
             grading,
             scheme: d.scheme,
-            t_end,
-            rtol: t.rtol,
-            atol: t.atol,
+            t_end: common.t_end,
+            rtol: self.time.rtol,
+            atol: self.time.atol,
             output_times: self.output.times.clone(),
         })
     }
+
+    /// Validate a 3D case and read its mesh.
+    pub fn setup_3d(&self, path: &Path) -> Result<Setup3d> {
+        let c = &Checker { path };
+        if self.model.kind != ModelKind::ThreeD {
+            return c.fail("model.kind", "this is a 1D case; use setup");
+        }
+        let common = self.common(c, None)?;
+        let Some(mesh_input) = &self.mesh else {
+            return c.fail("mesh.file", "missing: a 3D case needs a gmsh mesh");
+        };
+        let mesh_path = path
+            .parent()
+            .unwrap_or(Path::new("."))
+            .join(&mesh_input.file);
+        let mesh = crate::mesh::read(&mesh_path)?;
+        if self.boundary.is_empty() {
+            return c.fail(
+                "boundary",
+                "no boundary conditions: give [[boundary]] entries (see the README)",
+            );
+        }
+        let mut boundaries = Vec::new();
+        for (i, b) in self.boundary.iter().enumerate() {
+            let key = |k: &str| format!("boundary[{i}].{k}");
+            let Some(group) = mesh.group(&b.group, 2) else {
+                return c.fail(
+                    &key("group"),
+                    format!(
+                        "{:?} is not a surface group of {}; it has: {}",
+                        b.group,
+                        mesh_path.display(),
+                        mesh.group_names(2).join(", ")
+                    ),
+                );
+            };
+            let number = |v: &toml::Value| number(v);
+            let scalar = |default: Option<f64>| -> Result<f64> {
+                match &b.value {
+                    None => default.map_or_else(|| c.fail(&key("value"), "missing"), Ok),
+                    Some(v) => number(v).map_or_else(
+                        || c.fail(&key("value"), format!("{v} is not a number")),
+                        |x| c.check(&key("value"), x, true, "finite"),
+                    ),
+                }
+            };
+            let forbid = |k: &str, present: bool| -> Result<()> {
+                if present {
+                    c.fail(
+                        &key(k),
+                        format!("not used by a {:?} condition; remove it", b.kind),
+                    )
+                } else {
+                    Ok(())
+                }
+            };
+            boundaries.push(match b.kind {
+                BoundaryKind::Displacement => {
+                    forbid("direction", b.direction.is_some())?;
+                    let Some(comps) = &b.components else {
+                        return c.fail(&key("components"), "missing: e.g. [\"x\", \"y\", \"z\"]");
+                    };
+                    let mut mask = [false; 3];
+                    for s in comps {
+                        match s.as_str() {
+                            "x" => mask[0] = true,
+                            "y" => mask[1] = true,
+                            "z" => mask[2] = true,
+                            other => {
+                                return c.fail(
+                                    &key("components"),
+                                    format!("{other:?}: expected \"x\", \"y\" or \"z\""),
+                                )
+                            }
+                        }
+                    }
+                    let value = match &b.value {
+                        None => [0.0; 3],
+                        Some(toml::Value::Array(a)) => {
+                            if a.len() != comps.len() {
+                                return c.fail(
+                                    &key("value"),
+                                    format!("needs one value per component ({})", comps.len()),
+                                );
+                            }
+                            let mut v = [0.0; 3];
+                            let mut k = 0;
+                            for (j, m) in mask.iter().enumerate() {
+                                if *m {
+                                    v[j] = number(&a[k]).map_or_else(
+                                        || c.fail(&key("value"), "not a number"),
+                                        Ok,
+                                    )?;
+                                    k += 1;
+                                }
+                            }
+                            v
+                        }
+                        Some(v) => {
+                            [scalar(None).map_err(|_| {
+                                case_error(path, key("value"), format!("{v} is not a number"))
+                            })?; 3]
+                        }
+                    };
+                    Boundary::Displacement {
+                        group,
+                        components: mask,
+                        value,
+                    }
+                }
+                BoundaryKind::Pressure => {
+                    forbid("components", b.components.is_some())?;
+                    forbid("direction", b.direction.is_some())?;
+                    Boundary::Pressure {
+                        group,
+                        value: scalar(Some(0.0))?,
+                    }
+                }
+                BoundaryKind::Traction => {
+                    forbid("components", b.components.is_some())?;
+                    forbid("value", b.value.is_some())?;
+                    let d = b.direction.unwrap_or([0.0, 0.0, 1.0]);
+                    let v = nalgebra::Vector3::new(d[0], d[1], d[2]);
+                    if !(v.norm() > 0.0) || !v.iter().all(|x| x.is_finite()) {
+                        return c.fail(&key("direction"), "must be a non-zero vector");
+                    }
+                    Boundary::Traction {
+                        group,
+                        direction: v.normalize(),
+                    }
+                }
+                BoundaryKind::NormalFlux => {
+                    forbid("components", b.components.is_some())?;
+                    forbid("direction", b.direction.is_some())?;
+                    Boundary::NormalFlux {
+                        group,
+                        value: scalar(None)?,
+                    }
+                }
+            });
+        }
+        let s = self.solver.clone().unwrap_or_default();
+        let t_end = common.t_end;
+        let dt_initial = c.positive(
+            "solver.dt_initial",
+            s.dt_initial.unwrap_or(1e-3 * t_end),
+            "s",
+        )?;
+        let dt_max = c.positive("solver.dt_max", s.dt_max.unwrap_or(0.1 * t_end), "s")?;
+        let max_newton = s.max_newton.unwrap_or(12);
+        if !(1..=100).contains(&max_newton) {
+            return c.fail(
+                "solver.max_newton",
+                format!("{max_newton} is out of range: must be in [1, 100]"),
+            );
+        }
+        let _ = number;
+        Ok(Setup3d {
+            mixture: common.mixture,
+            load: common.load,
+            mesh,
+            boundaries,
+            controls: Controls {
+                t_end,
+                rtol: self.time.rtol,
+                atol: self.time.atol,
+                dt_initial,
+                dt_max,
+                max_newton,
+                output_times: self.output.times.clone(),
+            },
+        })
+    }
+}
+
+/// What 1D and 3D cases share once validated.
+struct Common {
+    mixture: Mixture,
+    load: LoadCurve,
+    t_end: f64,
 }

@@ -1,0 +1,178 @@
+//! Result files. Every file is written to a temporary name in the target
+//! folder and renamed into place, so a reader never sees half a file.
+
+use crate::confined1d::{HistoryRow, Profile, Run};
+use crate::error::{Error, Result};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Write `contents` to `path` atomically (temp file in the same folder, then rename).
+pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
+    std::fs::write(&tmp, contents).map_err(|e| Error::io(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        Error::io(path, e)
+    })
+}
+
+/// A number as CSV text: shortest round-trip form, empty for "not defined".
+fn num(x: Option<f64>) -> String {
+    match x {
+        Some(v) => format!("{v:e}"),
+        None => String::new(),
+    }
+}
+
+pub const HISTORY_HEADER: &str =
+    "t,load,top_displacement,top_outflow,psc_bottom,j_bottom,p_bottom,mean_f,mean_beta";
+
+pub fn history_csv(rows: &[HistoryRow]) -> String {
+    let mut s = String::from(HISTORY_HEADER);
+    s.push('\n');
+    for r in rows {
+        let cols = [
+            r.t,
+            r.load,
+            r.top_displacement,
+            r.top_outflow,
+            r.psc_bottom,
+            r.j_bottom,
+            r.p_bottom,
+            r.mean_f,
+        ];
+        let line: Vec<String> = cols
+            .iter()
+            .map(|&v| num(Some(v)))
+            .chain([num(r.mean_beta)])
+            .collect();
+        let _ = writeln!(s, "{}", line.join(","));
+    }
+    s
+}
+
+pub const PROFILES_HEADER: &str = "t,Z,J,psc,p,zeta,Q,f,beta";
+
+pub fn profiles_csv(profiles: &[Profile], z: &[f64]) -> String {
+    let mut s = String::from(PROFILES_HEADER);
+    s.push('\n');
+    for p in profiles {
+        for j in 0..z.len() {
+            let beta = p.beta.get(j).copied();
+            let cols = [
+                p.t, z[j], p.J[j], p.psc[j], p.p[j], p.zeta[j], p.Q[j], p.f[j],
+            ];
+            let line: Vec<String> = cols
+                .iter()
+                .map(|&v| num(Some(v)))
+                .chain([num(beta)])
+                .collect();
+            let _ = writeln!(s, "{}", line.join(","));
+        }
+    }
+    s
+}
+
+/// The quantities that sweeps and summaries report about one run.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Figures {
+    pub mean_f: f64,
+    pub mean_beta: Option<f64>,
+    pub top_outflow_peak: f64,
+    pub top_displacement_end: f64,
+    pub j_bottom_end: f64,
+    pub psc_bottom_end: f64,
+    pub p_bottom_end: f64,
+}
+
+impl Figures {
+    pub fn of(run: &Run) -> Self {
+        let last = run.history.last();
+        let end = |f: fn(&HistoryRow) -> f64| last.map_or(f64::NAN, f);
+        Figures {
+            mean_f: run.mean_f,
+            mean_beta: run.mean_beta,
+            top_outflow_peak: run
+                .history
+                .iter()
+                .map(|r| r.top_outflow)
+                .fold(f64::NEG_INFINITY, f64::max),
+            top_displacement_end: end(|r| r.top_displacement),
+            j_bottom_end: end(|r| r.j_bottom),
+            psc_bottom_end: end(|r| r.psc_bottom),
+            p_bottom_end: end(|r| r.p_bottom),
+        }
+    }
+}
+
+/// summary.json
+#[derive(serde::Serialize)]
+pub struct Summary<'a, C: serde::Serialize> {
+    /// "completed" or "failed"
+    pub status: &'a str,
+    pub error: Option<String>,
+    pub t_end: f64,
+    /// the last time reached (= t_end when completed)
+    pub t_reached: f64,
+    #[serde(flatten)]
+    pub figures: Figures,
+    /// uniform steady state J∞: the root of Psc(J) = T̄(t_end)
+    pub j_steady: Option<f64>,
+    pub steps: usize,
+    pub rejected_steps: usize,
+    pub newton_iterations: usize,
+    pub jacobians: usize,
+    pub wall_seconds: f64,
+    pub nodes: usize,
+    /// the case after overrides and defaults
+    pub case: &'a C,
+}
+
+/// Write history.csv, profiles.csv and summary.json into `dir`.
+pub fn write_run<C: serde::Serialize>(
+    dir: &Path,
+    run: &Run,
+    z: &[f64],
+    t_end: f64,
+    j_steady: Option<f64>,
+    case: &C,
+) -> Result<()> {
+    write_atomic(
+        &dir.join("history.csv"),
+        history_csv(&run.history).as_bytes(),
+    )?;
+    write_atomic(
+        &dir.join("profiles.csv"),
+        profiles_csv(&run.profiles, z).as_bytes(),
+    )?;
+    let summary = Summary {
+        status: if run.failure.is_none() {
+            "completed"
+        } else {
+            "failed"
+        },
+        error: run.failure.as_ref().map(|e| e.to_string()),
+        t_end,
+        t_reached: run.history.last().map_or(0.0, |r| r.t),
+        figures: Figures::of(run),
+        j_steady,
+        steps: run.stats.steps,
+        rejected_steps: run.stats.rejected_steps,
+        newton_iterations: run.stats.newton_iterations,
+        jacobians: run.stats.jacobians,
+        wall_seconds: run.wall_seconds,
+        nodes: z.len(),
+        case,
+    };
+    let json = serde_json::to_string_pretty(&summary).expect("summary serializes");
+    write_atomic(&dir.join("summary.json"), json.as_bytes())
+}

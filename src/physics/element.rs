@@ -1,0 +1,342 @@
+//! The Taylor–Hood element kernel: residual and consistent tangent.
+//!
+//! Local layout (stated once): u of node a, component i at `3a + i`
+//! (a = 0..9, gmsh order), then p of corner b at `30 + b`.
+//!
+//! With the time-discrete rate `J̇ ≈ (J − J_hist)/Δt_eff` (backward Euler:
+//! J_hist = J_n, Δt_eff = Δt; BDF2: see [`History::bdf2`]) and R_p
+//! multiplied by Δt_eff:
+//!
+//!   R_u = ∫ P : Grad w dV                                   [36b]
+//!   R_p = ∫ ψ (J − J_hist) dV − Δt_eff ∫ Grad ψ · Q dV      [36a], Q = −f K H [28]
+//!
+//! Tractions and fluxes on the boundary are added by the problem.
+#![allow(non_snake_case)]
+
+use crate::fe::ElementGeometry;
+use crate::material::holmes_mow::HolmesMowPoint;
+use crate::material::kinematics::Kinematics;
+use crate::material::mixture::FluxPoint;
+use crate::material::Mixture;
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+
+pub const LOCAL_DOFS: usize = 34;
+pub type LocalVector = SVector<f64, LOCAL_DOFS>;
+pub type LocalMatrix = SMatrix<f64, LOCAL_DOFS, LOCAL_DOFS>;
+
+/// The time-discrete history seen by one element: `J_hist = c_n J(u_n) + c_nm1 J(u_nm1)`.
+#[derive(Clone, Debug)]
+pub struct History {
+    pub c_n: f64,
+    pub c_nm1: f64,
+    pub dt_eff: f64,
+}
+
+impl History {
+    /// Backward Euler with step `h`.
+    pub fn backward_euler(h: f64) -> Self {
+        History {
+            c_n: 1.0,
+            c_nm1: 0.0,
+            dt_eff: h,
+        }
+    }
+
+    /// Variable-step BDF2 with this step `h` and the previous `h_prev`:
+    /// `J̇ ≈ α0 J + α1 J_n + α2 J_{n−1}`, ω = h/h_prev,
+    /// `α0 = (1+2ω)/(h(1+ω))`, `α1 = −(1+ω)/h`, `α2 = ω²/(h(1+ω))`.
+    pub fn bdf2(h: f64, h_prev: f64) -> Self {
+        let w = h / h_prev;
+        let a0 = (1.0 + 2.0 * w) / (h * (1.0 + w));
+        let a1 = -(1.0 + w) / h;
+        let a2 = w * w / (h * (1.0 + w));
+        History {
+            c_n: -a1 / a0,
+            c_nm1: -a2 / a0,
+            dt_eff: 1.0 / a0,
+        }
+    }
+}
+
+/// Everything about one quadrature point that the kernel and the
+/// post-processing share.
+pub struct PointState {
+    pub kin: Kinematics,
+    pub solid: HolmesMowPoint,
+    pub flux: FluxPoint,
+    /// total first Piola–Kirchhoff stress [35] (Pa)
+    pub P: Matrix3<f64>,
+    pub p: f64,
+    pub k0R: f64,
+}
+
+/// `F = I + Σ u_a ⊗ Grad N_a`
+pub fn deformation_gradient(u: &[Vector3<f64>; 10], grad: &[Vector3<f64>; 10]) -> Matrix3<f64> {
+    let mut F = Matrix3::identity();
+    for a in 0..10 {
+        F += u[a] * grad[a].transpose();
+    }
+    F
+}
+
+/// Evaluate the mixture at a point; `Err(J)` on compaction (J ≤ φsR) or inversion.
+pub fn point_state(
+    mixture: &Mixture,
+    F: Matrix3<f64>,
+    H: &Vector3<f64>,
+    p: f64,
+    X: &Vector3<f64>,
+) -> Result<PointState, f64> {
+    let J = F.determinant();
+    if !(J > mixture.phi_sR) || !J.is_finite() {
+        return Err(J);
+    }
+    let kin = Kinematics::new(F).ok_or(J)?;
+    let solid = mixture.solid.evaluate(&kin);
+    let k0R = mixture.conductivity.k0R.at(X);
+    let flux = mixture.flux(&kin, H, k0R);
+    // P = −J p F⁻ᵀ + F S [35]
+    let P = kin.F_inv.transpose() * (-J * p) + kin.F * solid.S;
+    Ok(PointState {
+        kin,
+        solid,
+        flux,
+        P,
+        p,
+        k0R,
+    })
+}
+
+/// `(R_e, K_e)` of one element; `K_e` only when `tangent` is true.
+/// `Err((qp, J))` when a quadrature point is compacted or inverted.
+#[allow(clippy::too_many_arguments)]
+pub fn kernel(
+    mixture: &Mixture,
+    geometry: &ElementGeometry,
+    u: &[Vector3<f64>; 10],
+    p: &[f64; 4],
+    u_n: &[Vector3<f64>; 10],
+    u_nm1: &[Vector3<f64>; 10],
+    history: &History,
+    tangent: bool,
+) -> Result<(LocalVector, Option<Box<LocalMatrix>>), (usize, f64)> {
+    let mut r = LocalVector::zeros();
+    let mut k = if tangent {
+        Some(Box::new(LocalMatrix::zeros()))
+    } else {
+        None
+    };
+    let dt = history.dt_eff;
+    for (q, g) in geometry.points.iter().enumerate() {
+        let F = deformation_gradient(u, &g.grad_u);
+        let H = (0..4).fold(Vector3::zeros(), |s, b| s + g.grad_p[b] * p[b]);
+        let pq = (0..4).map(|b| g.n_p[b] * p[b]).sum::<f64>();
+        let s = point_state(mixture, F, &H, pq, &g.x).map_err(|j| (q, j))?;
+        let J = s.kin.J;
+        let Jn = deformation_gradient(u_n, &g.grad_u).determinant();
+        let j_hist = if history.c_nm1 != 0.0 {
+            history.c_n * Jn + history.c_nm1 * deformation_gradient(u_nm1, &g.grad_u).determinant()
+        } else {
+            history.c_n * Jn
+        };
+        let dv = g.dv;
+
+        // Residual.
+        for a in 0..10 {
+            let f = s.P * g.grad_u[a] * dv;
+            for i in 0..3 {
+                r[3 * a + i] += f[i];
+            }
+        }
+        for b in 0..4 {
+            r[30 + b] += dv * (g.n_p[b] * (J - j_hist) - dt * g.grad_p[b].dot(&s.flux.Q));
+        }
+
+        let Some(k) = k.as_deref_mut() else { continue };
+        let F_invT = s.kin.F_inv.transpose();
+        for c in 0..10 {
+            for kk in 0..3 {
+                // δF = e_k ⊗ Grad N_c
+                let mut dF = Matrix3::zeros();
+                for L in 0..3 {
+                    dF[(kk, L)] = g.grad_u[c][L];
+                }
+                let col = 3 * c + kk;
+                // δP = δF S + F ℂ:sym(Fᵀ δF) − pJ[(F⁻ᵀ:δF) F⁻ᵀ − F⁻ᵀ δFᵀ F⁻ᵀ]
+                let E = (s.kin.F.transpose() * dF + dF.transpose() * s.kin.F) * 0.5;
+                let trace = F_invT.dot(&dF);
+                let dP = dF * s.solid.S + s.kin.F * s.solid.tangent_contract(&E)
+                    - (F_invT * trace - F_invT * dF.transpose() * F_invT) * (s.p * J);
+                for a in 0..10 {
+                    let f = dP * g.grad_u[a] * dv;
+                    for i in 0..3 {
+                        k[(3 * a + i, col)] += f[i];
+                    }
+                }
+                // p rows: ψ δJ − Δt Grad ψ · (∂Q/∂F : δF), δJ = J F⁻ᵀ:δF
+                let dJ = J * trace;
+                let mut dQ = Vector3::zeros();
+                for I in 0..3 {
+                    dQ[I] = s.flux.dQ_dF[I].row(kk).transpose().dot(&g.grad_u[c]);
+                }
+                for b in 0..4 {
+                    k[(30 + b, col)] += dv * (g.n_p[b] * dJ - dt * g.grad_p[b].dot(&dQ));
+                }
+            }
+        }
+        for d in 0..4 {
+            // u rows: ∂P/∂p = −J F⁻ᵀ, times ψ_d
+            let dP = F_invT * (-J * g.n_p[d]);
+            for a in 0..10 {
+                let f = dP * g.grad_u[a] * dv;
+                for i in 0..3 {
+                    k[(3 * a + i, 30 + d)] += f[i];
+                }
+            }
+            // p rows: −Δt Grad ψ_b · ∂Q/∂H Grad ψ_d
+            let dQ = s.flux.dQ_dH * g.grad_p[d];
+            for b in 0..4 {
+                k[(30 + b, 30 + d)] -= dv * dt * g.grad_p[b].dot(&dQ);
+            }
+        }
+    }
+    Ok((r, k))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fe::basis::p2_nodes;
+    use crate::material::mixture::{paper_mixture, tek};
+    use crate::material::FlowLaw;
+
+    /// A distorted, curved 10-node element (edge nodes pushed off the chords).
+    fn element() -> Vec<Vector3<f64>> {
+        let c = [
+            Vector3::new(0.0, 0.0, 0.0),
+            Vector3::new(1.1e-3, 0.1e-3, 0.0),
+            Vector3::new(0.2e-3, 0.9e-3, 0.1e-3),
+            Vector3::new(0.1e-3, 0.2e-3, 1.0e-3),
+        ];
+        p2_nodes()
+            .iter()
+            .enumerate()
+            .map(|(i, xi)| {
+                let x = c[0] + (c[1] - c[0]) * xi.x + (c[2] - c[0]) * xi.y + (c[3] - c[0]) * xi.z;
+                if i >= 4 {
+                    x + Vector3::new(0.03e-3, -0.02e-3, 0.04e-3) * ((i as f64) * 0.7).sin()
+                } else {
+                    x
+                }
+            })
+            .collect()
+    }
+
+    fn state() -> ([Vector3<f64>; 10], [f64; 4], [Vector3<f64>; 10]) {
+        let mut u = [Vector3::zeros(); 10];
+        let mut un = [Vector3::zeros(); 10];
+        for a in 0..10 {
+            let s = a as f64;
+            u[a] = Vector3::new(
+                1e-5 * (s * 1.3).sin(),
+                -2e-5 * (s * 0.7).cos(),
+                -1e-4 * (0.2 + 0.1 * s.sin()),
+            );
+            un[a] = u[a] * 0.6;
+        }
+        // ~1e8 Pa/m pressure gradients: where f is well below 1 for Tek.
+        let p = [3.0e4, 9.0e4, 5.0e4, 1.5e5];
+        (u, p, un)
+    }
+
+    #[test]
+    fn element_tangent_matches_finite_differences() {
+        let geometry = ElementGeometry::new(&element()).unwrap();
+        let (u, p, un) = state();
+        for (name, m) in [
+            ("darcy", paper_mixture(FlowLaw::Darcy, 0.0)),
+            ("tek", paper_mixture(tek(), 0.0)),
+            ("tek k1", paper_mixture(tek(), 4e-14)),
+            ("darcy k1", paper_mixture(FlowLaw::Darcy, 4e-14)),
+        ] {
+            let hist = History::bdf2(0.5, 0.8);
+            let (_, k) = kernel(&m, &geometry, &u, &p, &un, &un, &hist, true).unwrap();
+            let k = k.unwrap();
+            let residual = |du: usize, e: f64| {
+                let (mut uu, mut pp) = (u, p);
+                if du < 30 {
+                    uu[du / 3][du % 3] += e;
+                } else {
+                    pp[du - 30] += e;
+                }
+                kernel(&m, &geometry, &uu, &pp, &un, &un, &hist, false)
+                    .unwrap()
+                    .0
+            };
+            // Check each block against its own scale: u columns step 1e-9 m
+            // (1e-5 of the displacement), p columns step 1 Pa.
+            for col in 0..LOCAL_DOFS {
+                let h = if col < 30 { 1e-9 } else { 1.0 };
+                let num = (residual(col, h) - residual(col, -h)) / (2.0 * h);
+                for (rows, block) in [(0..30, "u"), (30..34, "p")] {
+                    let scale = rows
+                        .clone()
+                        .map(|r| k[(r, col)].abs())
+                        .fold(0.0, f64::max)
+                        .max(1e-300);
+                    for r in rows {
+                        let err = (num[r] - k[(r, col)]).abs();
+                        // Central differences: relative O(h²) ≈ 1e-10 plus
+                        // round-off; 1e-6 of the column block's largest entry.
+                        assert!(
+                            err <= 1e-6 * scale,
+                            "{name}: K[{r}][{col}] ({block} row): {} vs FD {}",
+                            k[(r, col)],
+                            num[r]
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn stress_free_state_has_zero_residual() {
+        let geometry = ElementGeometry::new(&element()).unwrap();
+        let z = [Vector3::zeros(); 10];
+        let (r, _) = kernel(
+            &paper_mixture(tek(), 0.0),
+            &geometry,
+            &z,
+            &[0.0; 4],
+            &z,
+            &z,
+            &History::backward_euler(1.0),
+            false,
+        )
+        .unwrap();
+        assert!(r.norm() < 1e-18, "{}", r.norm());
+    }
+
+    #[test]
+    fn compaction_is_reported() {
+        let geometry = ElementGeometry::new(&element()).unwrap();
+        let mut u = [Vector3::zeros(); 10];
+        for (a, x) in element().iter().enumerate() {
+            u[a] = Vector3::new(0.0, 0.0, -0.85 * x.z); // F_zz = 0.15 < φsR
+        }
+        let z = [Vector3::zeros(); 10];
+        let e = kernel(
+            &paper_mixture(tek(), 0.0),
+            &geometry,
+            &u,
+            &[0.0; 4],
+            &z,
+            &z,
+            &History::backward_euler(1.0),
+            false,
+        )
+        .unwrap_err();
+        assert!((e.1 - 0.15).abs() < 1e-9, "{e:?}");
+    }
+}

@@ -1,0 +1,249 @@
+//! Quantities derived from a converged state: the history row, element
+//! fields for VTK, volume means.
+#![allow(non_snake_case)]
+
+use super::element::{deformation_gradient, point_state};
+use super::problem::Problem3d;
+use crate::fe::basis::{p2_nodes, tri_p2};
+use crate::fe::geometry::gradients_at;
+use crate::fe::quadrature::tri_degree4;
+use nalgebra::{Matrix3x2, Vector3};
+
+/// Fixed facts about the groups the history reports on.
+pub struct Probes {
+    /// ∫ N_a dA / A over group "top", per node
+    top_weights: Vec<(usize, f64)>,
+    pub top_area: f64,
+    /// p unknowns prescribed on "top" (their residual is the outflow)
+    top_p: Vec<usize>,
+    /// the corner nearest the centroid of "bottom", and an element holding it
+    bottom: Option<(usize, usize, usize)>,
+    /// (group name, node list with which components are prescribed)
+    pub reaction_groups: Vec<(String, Vec<usize>, [bool; 3])>,
+}
+
+impl Probes {
+    pub fn new(pb: &Problem3d) -> Self {
+        let mesh = &pb.setup.mesh;
+        let mut top_weights = std::collections::BTreeMap::new();
+        let mut top_area = 0.0;
+        let mut top_p = Vec::new();
+        if let Some(top) = mesh.group("top", 2) {
+            let (tq, tw) = tri_degree4();
+            for f in mesh.faces.iter().filter(|f| f.group == top) {
+                let x: [Vector3<f64>; 6] = std::array::from_fn(|a| mesh.nodes[f.nodes[a]]);
+                for (s, w) in tq.iter().zip(&tw) {
+                    let (n, d) = tri_p2(s);
+                    let mut jac = Matrix3x2::zeros();
+                    for a in 0..6 {
+                        jac += x[a] * d[a].transpose();
+                    }
+                    let da = jac.column(0).cross(&jac.column(1)).norm() * w;
+                    top_area += da;
+                    for a in 0..6 {
+                        *top_weights.entry(f.nodes[a]).or_insert(0.0) += n[a] * da;
+                    }
+                }
+            }
+            for node in mesh.group_nodes(top) {
+                if let Some(v) = pb.vertex_of[node] {
+                    if pb.fixed[pb.n_u + v].is_some() {
+                        top_p.push(pb.n_u + v);
+                    }
+                }
+            }
+        }
+        let top_weights = top_weights
+            .into_iter()
+            .map(|(k, v)| (k, v / top_area.max(1e-300)))
+            .collect();
+        let bottom = mesh.group("bottom", 2).and_then(|g| {
+            let nodes: Vec<usize> = mesh
+                .group_nodes(g)
+                .into_iter()
+                .filter(|&n| pb.vertex_of[n].is_some())
+                .collect();
+            if nodes.is_empty() {
+                return None;
+            }
+            let c = nodes
+                .iter()
+                .fold(Vector3::zeros(), |s, &n| s + mesh.nodes[n])
+                / nodes.len() as f64;
+            let &node = nodes.iter().min_by(|&&a, &&b| {
+                (mesh.nodes[a] - c)
+                    .norm()
+                    .total_cmp(&(mesh.nodes[b] - c).norm())
+            })?;
+            let (e, local) = mesh
+                .tets
+                .iter()
+                .enumerate()
+                .find_map(|(e, t)| t[..4].iter().position(|&x| x == node).map(|l| (e, l)))?;
+            Some((node, e, local))
+        });
+        let mut reaction_groups = Vec::new();
+        for b in &pb.setup.boundaries {
+            if let super::problem::Boundary::Displacement {
+                group, components, ..
+            } = b
+            {
+                reaction_groups.push((
+                    mesh.groups[*group].name.clone(),
+                    mesh.group_nodes(*group),
+                    *components,
+                ));
+            }
+        }
+        Self {
+            top_weights,
+            top_area,
+            top_p,
+            bottom,
+            reaction_groups,
+        }
+    }
+
+    /// Area-mean u_z over "top" (m).
+    pub fn top_displacement(&self, x: &[f64]) -> f64 {
+        self.top_weights
+            .iter()
+            .map(|&(n, w)| w * x[3 * n + 2])
+            .sum()
+    }
+
+    /// Area-mean outflow velocity through "top" (m/s): the fluid leaving
+    /// through the drained nodes, −Σ R_p / Δt_eff, over the area.
+    pub fn top_outflow(&self, r: &[f64], dt_eff: f64) -> f64 {
+        if self.top_p.is_empty() || dt_eff <= 0.0 {
+            return f64::NAN;
+        }
+        -self.top_p.iter().map(|&i| r[i]).sum::<f64>() / dt_eff / self.top_area
+    }
+
+    /// `(Psc_zZ, J, p)` at the bottom centre.
+    pub fn bottom(&self, pb: &Problem3d, x: &[f64]) -> (f64, f64, f64) {
+        let Some((node, e, local)) = self.bottom else {
+            return (f64::NAN, f64::NAN, f64::NAN);
+        };
+        let mesh = &pb.setup.mesh;
+        let t = &mesh.tets[e];
+        let xs: Vec<Vector3<f64>> = t.iter().map(|&i| mesh.nodes[i]).collect();
+        let p = x[pb.n_u + pb.vertex_of[node].expect("corner")];
+        let Some((_, _, _, g)) = gradients_at(&xs, &p2_nodes()[local]) else {
+            return (f64::NAN, f64::NAN, p);
+        };
+        let u: [Vector3<f64>; 10] =
+            std::array::from_fn(|a| Vector3::new(x[3 * t[a]], x[3 * t[a] + 1], x[3 * t[a] + 2]));
+        let F = deformation_gradient(&u, &g);
+        let k = crate::material::kinematics::Kinematics::new(F);
+        match k {
+            Some(k) => {
+                let S = pb.setup.mixture.solid.evaluate(&k).S;
+                ((F * S)[(2, 2)], k.J, p)
+            }
+            None => (f64::NAN, F.determinant(), p),
+        }
+    }
+
+    /// Reaction forces (N) on each displacement group: the sum of R_u over
+    /// its prescribed components (a node shared by two groups counts in both).
+    pub fn reactions(&self, r: &[f64]) -> Vec<[f64; 3]> {
+        self.reaction_groups
+            .iter()
+            .map(|(_, nodes, comps)| {
+                let mut f = [0.0; 3];
+                for &n in nodes {
+                    for i in 0..3 {
+                        if comps[i] {
+                            f[i] += r[3 * n + i];
+                        }
+                    }
+                }
+                f
+            })
+            .collect()
+    }
+}
+
+/// Element means (over quadrature points) of the fields written to VTK.
+#[derive(Default)]
+pub struct CellFields {
+    pub J: Vec<f64>,
+    pub porosity: Vec<f64>,
+    pub f: Vec<f64>,
+    pub beta: Vec<f64>,
+    pub k0: Vec<f64>,
+    /// spatial filtration velocity q = J⁻¹ F Q (m/s), 3 per cell
+    pub q: Vec<f64>,
+    /// Cauchy stress σ = J⁻¹ P Fᵀ (Pa), 9 per cell, row-major
+    pub cauchy: Vec<f64>,
+    pub psc_zz: Vec<f64>,
+    /// reference-volume means of f and β
+    pub mean_f: f64,
+    pub mean_beta: Option<f64>,
+}
+
+pub fn cell_fields(pb: &Problem3d, x: &[f64]) -> CellFields {
+    let mesh = &pb.setup.mesh;
+    let m = &pb.setup.mixture;
+    let mut out = CellFields::default();
+    let (mut vol, mut sf, mut sb, mut any_beta) = (0.0, 0.0, 0.0, false);
+    for (e, t) in mesh.tets.iter().enumerate() {
+        let u: [Vector3<f64>; 10] =
+            std::array::from_fn(|a| Vector3::new(x[3 * t[a]], x[3 * t[a] + 1], x[3 * t[a] + 2]));
+        let p: [f64; 4] = std::array::from_fn(|b| x[pb.n_u + pb.vertex_of[t[b]].expect("corner")]);
+        let g = &pb.geometry[e];
+        let ve = g.volume();
+        let mut acc = [0.0f64; 21];
+        for qp in &g.points {
+            let F = deformation_gradient(&u, &qp.grad_u);
+            let H = (0..4).fold(Vector3::zeros(), |s, b| s + qp.grad_p[b] * p[b]);
+            let pq: f64 = (0..4).map(|b| qp.n_p[b] * p[b]).sum();
+            let w = qp.dv / ve;
+            match point_state(m, F, &H, pq, &qp.x) {
+                Ok(s) => {
+                    let J = s.kin.J;
+                    let c = m.conductivity.scalars(J, s.k0R);
+                    let q = s.kin.F * s.flux.Q / J;
+                    let sigma = s.P * s.kin.F.transpose() / J;
+                    let vals = [
+                        J,
+                        m.porosity(J),
+                        s.flux.f,
+                        s.flux.beta.unwrap_or(0.0),
+                        c.k0,
+                        q[0],
+                        q[1],
+                        q[2],
+                        (s.kin.F * s.solid.S)[(2, 2)],
+                    ];
+                    for (k, v) in vals.iter().enumerate() {
+                        acc[k] += w * v;
+                    }
+                    for k in 0..9 {
+                        acc[9 + k] += w * sigma[(k / 3, k % 3)];
+                    }
+                    sf += qp.dv * s.flux.f;
+                    if let Some(b) = s.flux.beta {
+                        sb += qp.dv * b;
+                        any_beta = true;
+                    }
+                    vol += qp.dv;
+                }
+                Err(_) => acc.iter_mut().for_each(|a| *a = f64::NAN),
+            }
+        }
+        out.J.push(acc[0]);
+        out.porosity.push(acc[1]);
+        out.f.push(acc[2]);
+        out.beta.push(acc[3]);
+        out.k0.push(acc[4]);
+        out.q.extend_from_slice(&acc[5..8]);
+        out.psc_zz.push(acc[8]);
+        out.cauchy.extend_from_slice(&acc[9..18]);
+    }
+    out.mean_f = sf / vol;
+    out.mean_beta = if any_beta { Some(sb / vol) } else { None };
+    out
+}

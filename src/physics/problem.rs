@@ -1,0 +1,474 @@
+//! The 3D problem: unknowns, boundary conditions, assembly, and the
+//! time-stepping loop (Newton on each step, adaptive BDF2).
+//!
+//! Global unknowns in blocks `[u | p]`: u of node a, component i at
+//! `3a + i`; p of corner (vertex) v at `3·nodes + v`. Prescribed unknowns
+//! are removed from the linear system (the tangent is assembled on the free
+//! unknowns only), but the residual is assembled for all of them: at
+//! prescribed p it is the fluid that leaves through that node (the
+//! consistent boundary flux), and at prescribed u it is the reaction.
+#![allow(non_snake_case)]
+
+use super::element::{kernel, History, LocalMatrix, LOCAL_DOFS};
+use crate::error::{Error, Result};
+use crate::fe::basis::tri_p2;
+use crate::fe::quadrature::tri_degree4;
+use crate::fe::ElementGeometry;
+use crate::load::LoadCurve;
+use crate::material::Mixture;
+use crate::mesh::Mesh;
+use crate::solver::sparse::{ScaledLu, SparseMatrix};
+use nalgebra::{Matrix3x2, Vector3};
+use rayon::prelude::*;
+
+/// A boundary condition on a surface group (resolved from the case).
+#[derive(Clone, Debug)]
+pub enum Boundary {
+    /// Components (x, y, z) of u held at `value` (m).
+    Displacement {
+        group: usize,
+        components: [bool; 3],
+        value: [f64; 3],
+    },
+    /// p = value (Pa): a drained face when 0.
+    Pressure { group: usize, value: f64 },
+    /// Nominal traction `T̄(t) · direction` per reference area [50b].
+    Traction {
+        group: usize,
+        direction: Vector3<f64>,
+    },
+    /// Prescribed outward material flux Q·N (m/s).
+    NormalFlux { group: usize, value: f64 },
+}
+
+/// Newton and time-step controls.
+#[derive(Clone, Debug)]
+pub struct Controls {
+    pub t_end: f64,
+    pub rtol: f64,
+    pub atol: f64,
+    pub dt_initial: f64,
+    pub dt_max: f64,
+    pub max_newton: usize,
+    pub output_times: Vec<f64>,
+}
+
+/// Everything the 3D solver needs, validated.
+#[derive(Clone, Debug)]
+pub struct Setup3d {
+    pub mixture: Mixture,
+    pub load: LoadCurve,
+    pub mesh: Mesh,
+    pub boundaries: Vec<Boundary>,
+    pub controls: Controls,
+}
+
+/// Why a Newton solve failed (the step is retried smaller).
+#[derive(Debug)]
+pub enum SolveFailure {
+    Compaction { element: u64, qp: usize, j: f64 },
+    Linear(String),
+    NoConvergence { history: Vec<(f64, f64)> },
+}
+
+impl std::fmt::Display for SolveFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SolveFailure::Compaction { element, qp, j } => write!(
+                f,
+                "compaction in element {element}, quadrature point {qp}: J = {j:.5}"
+            ),
+            SolveFailure::Linear(s) => f.write_str(s),
+            SolveFailure::NoConvergence { history } => {
+                let h: Vec<String> = history
+                    .iter()
+                    .map(|(u, p)| format!("({u:.1e}, {p:.1e})"))
+                    .collect();
+                write!(
+                    f,
+                    "Newton did not converge; normalised residuals (u, p) per iteration: {}",
+                    h.join(" ")
+                )
+            }
+        }
+    }
+}
+
+/// The discrete problem on a mesh.
+pub struct Problem3d {
+    pub setup: Setup3d,
+    pub geometry: Vec<ElementGeometry>,
+    /// vertex (P1) index of each node, if it is a corner
+    pub vertex_of: Vec<Option<usize>>,
+    pub vertex_nodes: Vec<usize>,
+    pub n_u: usize,
+    pub n: usize,
+    /// prescribed value of each global unknown
+    pub fixed: Vec<Option<f64>>,
+    /// free index of each global unknown (usize::MAX if prescribed)
+    free: Vec<usize>,
+    pub n_free: usize,
+    /// the 34 global unknowns of each element
+    dofs: Vec<[usize; LOCAL_DOFS]>,
+    /// value positions of each element's 34×34 block (u32::MAX: not free)
+    positions: Vec<Vec<u32>>,
+    pub matrix: SparseMatrix,
+    /// ∫ N_a direction dA per unit traction (global, u part)
+    traction_unit: Vec<f64>,
+    /// ∫ ψ Q̄ dA (global, p part), to be multiplied by Δt_eff
+    flux_load: Vec<f64>,
+    pub lu: ScaledLu,
+    /// residual scales: force (N) and volume (m³)
+    pub scale_u: f64,
+    pub scale_p: f64,
+    pub length_scale: f64,
+    pub assembly_seconds: f64,
+}
+
+/// Map `(s,t)` on a 6-node face to position, `dA` vector (area-weighted normal).
+fn face_point(x: &[Vector3<f64>; 6], s: &nalgebra::Vector2<f64>) -> ([f64; 6], Vector3<f64>) {
+    let (n, d) = tri_p2(s);
+    let mut jac = Matrix3x2::zeros();
+    for a in 0..6 {
+        jac += x[a] * d[a].transpose();
+    }
+    let da = jac.column(0).cross(&jac.column(1));
+    (n, da)
+}
+
+impl Problem3d {
+    pub fn new(setup: Setup3d) -> Result<Self> {
+        let mesh = &setup.mesh;
+        let nn = mesh.nodes.len();
+        let mut geometry = Vec::with_capacity(mesh.tets.len());
+        for (e, t) in mesh.tets.iter().enumerate() {
+            let x: Vec<Vector3<f64>> = t.iter().map(|&i| mesh.nodes[i]).collect();
+            geometry.push(ElementGeometry::new(&x).ok_or_else(|| Error::Mesh { path: "mesh".into(), message: format!("element {} has an inverted curved geometry (negative Jacobian at a quadrature point)", mesh.tet_ids[e]) })?);
+        }
+        let mut vertex_of = vec![None; nn];
+        let mut vertex_nodes = Vec::new();
+        for t in &mesh.tets {
+            for &c in &t[..4] {
+                if vertex_of[c].is_none() {
+                    vertex_of[c] = Some(vertex_nodes.len());
+                    vertex_nodes.push(c);
+                }
+            }
+        }
+        let n_u = 3 * nn;
+        let n = n_u + vertex_nodes.len();
+        let mut fixed = vec![None; n];
+        let mut traction_unit = vec![0.0; n];
+        let mut flux_load = vec![0.0; n];
+        let (tq, tw) = tri_degree4();
+        for b in &setup.boundaries {
+            match *b {
+                Boundary::Displacement {
+                    group,
+                    components,
+                    value,
+                } => {
+                    for node in mesh.group_nodes(group) {
+                        for i in 0..3 {
+                            if components[i] {
+                                fixed[3 * node + i] = Some(value[i]);
+                            }
+                        }
+                    }
+                }
+                Boundary::Pressure { group, value } => {
+                    for node in mesh.group_nodes(group) {
+                        if let Some(v) = vertex_of[node] {
+                            fixed[n_u + v] = Some(value);
+                        }
+                    }
+                }
+                Boundary::Traction { group, direction } => {
+                    for f in mesh.faces.iter().filter(|f| f.group == group) {
+                        let x: [Vector3<f64>; 6] = std::array::from_fn(|a| mesh.nodes[f.nodes[a]]);
+                        for (s, w) in tq.iter().zip(&tw) {
+                            let (nv, da) = face_point(&x, s);
+                            for a in 0..6 {
+                                for i in 0..3 {
+                                    traction_unit[3 * f.nodes[a] + i] +=
+                                        w * nv[a] * da.norm() * direction[i];
+                                }
+                            }
+                        }
+                    }
+                }
+                Boundary::NormalFlux { group, value } => {
+                    for f in mesh.faces.iter().filter(|f| f.group == group) {
+                        let x: [Vector3<f64>; 6] = std::array::from_fn(|a| mesh.nodes[f.nodes[a]]);
+                        for (s, w) in tq.iter().zip(&tw) {
+                            let (_, da) = face_point(&x, s);
+                            let l = [1.0 - s.x - s.y, s.x, s.y]; // P1 on the face corners
+                            for c in 0..3 {
+                                if let Some(v) = vertex_of[f.nodes[c]] {
+                                    flux_load[n_u + v] += w * l[c] * da.norm() * value;
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let mut free = vec![usize::MAX; n];
+        let mut n_free = 0;
+        for i in 0..n {
+            if fixed[i].is_none() {
+                free[i] = n_free;
+                n_free += 1;
+            }
+        }
+        let dofs: Vec<[usize; LOCAL_DOFS]> = mesh
+            .tets
+            .iter()
+            .map(|t| {
+                let mut d = [0; LOCAL_DOFS];
+                for a in 0..10 {
+                    for i in 0..3 {
+                        d[3 * a + i] = 3 * t[a] + i;
+                    }
+                }
+                for b in 0..4 {
+                    d[30 + b] = n_u + vertex_of[t[b]].expect("corner");
+                }
+                d
+            })
+            .collect();
+        let cliques: Vec<Vec<usize>> = dofs
+            .iter()
+            .map(|d| {
+                d.iter()
+                    .map(|&g| free[g])
+                    .filter(|&f| f != usize::MAX)
+                    .collect()
+            })
+            .collect();
+        let matrix = SparseMatrix::from_cliques(n_free, &cliques);
+        let positions: Vec<Vec<u32>> = dofs
+            .par_iter()
+            .map(|d| {
+                let mut pos = vec![u32::MAX; LOCAL_DOFS * LOCAL_DOFS];
+                for (lc, &gc) in d.iter().enumerate() {
+                    let c = free[gc];
+                    if c == usize::MAX {
+                        continue;
+                    }
+                    for (lr, &gr) in d.iter().enumerate() {
+                        let r = free[gr];
+                        if r != usize::MAX {
+                            pos[lc * LOCAL_DOFS + lr] =
+                                matrix.position(r, c).expect("in pattern") as u32;
+                        }
+                    }
+                }
+                pos
+            })
+            .collect();
+        let volume: f64 = geometry.iter().map(|g| g.volume()).sum();
+        let length_scale = volume.cbrt();
+        let hm = setup.mixture.solid.hm();
+        Ok(Self {
+            scale_u: hm * length_scale * length_scale,
+            scale_p: volume,
+            length_scale,
+            setup,
+            geometry,
+            vertex_of,
+            vertex_nodes,
+            n_u,
+            n,
+            fixed,
+            free,
+            n_free,
+            dofs,
+            positions,
+            matrix,
+            traction_unit,
+            flux_load,
+            lu: ScaledLu::default(),
+            assembly_seconds: 0.0,
+        })
+    }
+
+    fn gather(&self, x: &[f64], t: &[usize; 10]) -> [Vector3<f64>; 10] {
+        std::array::from_fn(|a| Vector3::new(x[3 * t[a]], x[3 * t[a] + 1], x[3 * t[a] + 2]))
+    }
+
+    /// Assemble the full residual at `x` (and the free tangent when asked)
+    /// for the step from `x_n` (and `x_nm1`) with `history`, at time `t`.
+    pub fn assemble(
+        &mut self,
+        x: &[f64],
+        x_n: &[f64],
+        x_nm1: &[f64],
+        history: &History,
+        t: f64,
+        tangent: bool,
+    ) -> std::result::Result<Vec<f64>, SolveFailure> {
+        let clock = std::time::Instant::now();
+        let mesh = &self.setup.mesh;
+        let mixture = &self.setup.mixture;
+        let mut r = vec![0.0; self.n];
+        if tangent {
+            self.matrix.values.iter_mut().for_each(|v| *v = 0.0);
+        }
+        // Fixed-size chunks computed in parallel, scattered in element
+        // order: the same sums in the same order on every run.
+        const CHUNK: usize = 512;
+        let ne = mesh.tets.len();
+        let mut start = 0;
+        while start < ne {
+            let end = (start + CHUNK).min(ne);
+            let results: Vec<_> = (start..end)
+                .into_par_iter()
+                .map(|e| {
+                    let t = &mesh.tets[e];
+                    let u = self.gather(x, t);
+                    let un = self.gather(x_n, t);
+                    let unm1 = self.gather(x_nm1, t);
+                    let p: [f64; 4] = std::array::from_fn(|b| x[self.dofs[e][30 + b]]);
+                    kernel(
+                        mixture,
+                        &self.geometry[e],
+                        &u,
+                        &p,
+                        &un,
+                        &unm1,
+                        history,
+                        tangent,
+                    )
+                    .map_err(|(qp, j)| SolveFailure::Compaction {
+                        element: mesh.tet_ids[e],
+                        qp,
+                        j,
+                    })
+                })
+                .collect();
+            for (k, res) in results.into_iter().enumerate() {
+                let e = start + k;
+                let (re, ke) = res?;
+                for (l, &g) in self.dofs[e].iter().enumerate() {
+                    r[g] += re[l];
+                }
+                if let Some(ke) = ke {
+                    scatter(&mut self.matrix.values, &self.positions[e], &ke);
+                }
+            }
+            start = end;
+        }
+        // External loads: R_u −= T̄(t) ∫ N direction dA; R_p += Δt ∫ ψ Q̄ dA.
+        let traction = self.setup.load.traction(t);
+        for i in 0..self.n {
+            r[i] += -traction * self.traction_unit[i] + history.dt_eff * self.flux_load[i];
+        }
+        self.assembly_seconds += clock.elapsed().as_secs_f64();
+        Ok(r)
+    }
+
+    /// Max-norms of the free residual, normalised by the force and volume scales.
+    pub fn residual_norms(&self, r: &[f64]) -> (f64, f64) {
+        let (mut ru, mut rp) = (0.0f64, 0.0f64);
+        for i in 0..self.n {
+            if self.fixed[i].is_none() {
+                if i < self.n_u {
+                    ru = ru.max(r[i].abs());
+                } else {
+                    rp = rp.max(r[i].abs());
+                }
+            }
+        }
+        (ru / self.scale_u, rp / self.scale_p)
+    }
+
+    /// Newton's method for one step, from the initial guess in `x`
+    /// (prescribed values already set). Returns the iteration count.
+    pub fn newton(
+        &mut self,
+        x: &mut [f64],
+        x_n: &[f64],
+        x_nm1: &[f64],
+        history: &History,
+        t: f64,
+    ) -> std::result::Result<usize, SolveFailure> {
+        let tol = 1e-10;
+        let mut log = Vec::new();
+        let max = self.setup.controls.max_newton;
+        let mut r = self.assemble(x, x_n, x_nm1, history, t, true)?;
+        for it in 0..max {
+            let (nu, np) = self.residual_norms(&r);
+            log.push((nu, np));
+            if nu < tol && np < tol {
+                return Ok(it);
+            }
+            let rhs: Vec<f64> = (0..self.n)
+                .filter(|&i| self.fixed[i].is_none())
+                .map(|i| -r[i])
+                .collect();
+            self.lu
+                .factor(&self.matrix)
+                .map_err(|e| SolveFailure::Linear(e.to_string()))?;
+            let dx = self
+                .lu
+                .solve(&self.matrix, &rhs)
+                .map_err(|e| SolveFailure::Linear(e.to_string()))?;
+            // Backtracking line search on the normalised residual.
+            let merit = nu.max(np);
+            let mut alpha = 1.0;
+            let base = x.to_vec();
+            let mut accepted = false;
+            for _ in 0..5 {
+                for i in 0..self.n {
+                    let f = self.free[i];
+                    if f != usize::MAX {
+                        x[i] = base[i] + alpha * dx[f];
+                    }
+                }
+                match self.assemble(x, x_n, x_nm1, history, t, true) {
+                    Ok(rn) => {
+                        let (a, b) = self.residual_norms(&rn);
+                        if a.max(b) < merit || alpha < 0.1 {
+                            r = rn;
+                            accepted = true;
+                            break;
+                        }
+                    }
+                    Err(SolveFailure::Compaction { .. }) if alpha > 0.1 => {}
+                    Err(e) => return Err(e),
+                }
+                alpha *= 0.5;
+            }
+            if !accepted {
+                return Err(SolveFailure::NoConvergence { history: log });
+            }
+        }
+        let (nu, np) = self.residual_norms(&r);
+        log.push((nu, np));
+        if nu < tol && np < tol {
+            return Ok(max);
+        }
+        Err(SolveFailure::NoConvergence { history: log })
+    }
+
+    /// Set prescribed unknowns to their values.
+    pub fn apply_prescribed(&self, x: &mut [f64]) {
+        for (i, f) in self.fixed.iter().enumerate() {
+            if let Some(v) = f {
+                x[i] = *v;
+            }
+        }
+    }
+}
+
+fn scatter(values: &mut [f64], pos: &[u32], ke: &LocalMatrix) {
+    for c in 0..LOCAL_DOFS {
+        for r in 0..LOCAL_DOFS {
+            let p = pos[c * LOCAL_DOFS + r];
+            if p != u32::MAX {
+                values[p as usize] += ke[(r, c)];
+            }
+        }
+    }
+}

@@ -1,0 +1,335 @@
+//! Time stepping for the 3D problem: variable-step BDF2 (backward Euler
+//! for the first step), local error control, breakpoints, retries.
+//!
+//! DESIGN: the state is the global vector `[u | p]`. J_n at the quadrature
+//! points follows from u_n, so rolling back a rejected step is keeping
+//! (x_n, x_{n−1}). The local error of BDF2 is estimated with a Milne device
+//! against the quadratic extrapolation through the last three states
+//! (LTE ≈ 2/9 · (x − x_pred) at constant steps); the first steps use the
+//! backward-Euler estimate against the linear extrapolation.
+
+use super::element::History;
+use super::postprocess::{cell_fields, CellFields, Probes};
+use super::problem::{Problem3d, SolveFailure};
+use crate::confined1d::HistoryRow;
+use crate::error::Error;
+
+/// One row of the 3D history: the 1D columns plus the reactions.
+#[derive(Clone, Debug)]
+pub struct Row3d {
+    pub row: HistoryRow,
+    pub reactions: Vec<[f64; 3]>,
+    pub dt: f64,
+    pub newton: usize,
+}
+
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct Stats3d {
+    pub steps: usize,
+    pub rejected_steps: usize,
+    pub newton_iterations: usize,
+    pub factorizations: usize,
+    pub assembly_seconds: f64,
+    pub factor_seconds: f64,
+    pub solve_seconds: f64,
+}
+
+pub struct Run3d {
+    pub history: Vec<Row3d>,
+    pub mean_f: f64,
+    pub mean_beta: Option<f64>,
+    pub stats: Stats3d,
+    pub failure: Option<Error>,
+    pub wall_seconds: f64,
+}
+
+/// Called at every output time with (problem, t, state, fields).
+pub type OutputHook<'a> =
+    dyn FnMut(&Problem3d, f64, &[f64], &CellFields) -> crate::error::Result<()> + 'a;
+
+fn weighted_error(pb: &Problem3d, e: &[f64], x: &[f64], rtol: f64, atol: f64) -> f64 {
+    let (mut umax, mut pmax) = (0.0f64, 0.0f64);
+    for i in 0..pb.n {
+        if i < pb.n_u {
+            umax = umax.max(x[i].abs());
+        } else {
+            pmax = pmax.max(x[i].abs());
+        }
+    }
+    // atol is a strain: a length for u, a stress (× Hm) for p.
+    let wu = atol * pb.length_scale + rtol * umax;
+    let wp = atol * pb.setup.mixture.solid.hm() + rtol * pmax;
+    let (mut eu, mut ep) = (0.0f64, 0.0f64);
+    for i in 0..pb.n {
+        if pb.fixed[i].is_some() {
+            continue;
+        }
+        if i < pb.n_u {
+            eu = eu.max(e[i].abs() / wu);
+        } else {
+            ep = ep.max(e[i].abs() / wp);
+        }
+    }
+    eu.max(ep)
+}
+
+pub fn run(pb: &mut Problem3d, hook: &mut OutputHook) -> Run3d {
+    let clock = std::time::Instant::now();
+    let c = pb.setup.controls.clone();
+    let probes = Probes::new(pb);
+    let t_end = c.t_end;
+    let mut stops: Vec<f64> = pb
+        .setup
+        .load
+        .breakpoints()
+        .into_iter()
+        .filter(|&t| t > 0.0 && t < t_end)
+        .collect();
+    stops.extend(
+        c.output_times
+            .iter()
+            .copied()
+            .filter(|&t| t > 0.0 && t <= t_end),
+    );
+    stops.push(t_end);
+    stops.sort_by(f64::total_cmp);
+    stops.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * t_end);
+    let is_output = |t: f64| {
+        c.output_times
+            .iter()
+            .any(|&o| (o - t).abs() <= 1e-12 * t_end)
+    };
+
+    let n = pb.n;
+    let mut x = vec![0.0; n];
+    pb.apply_prescribed(&mut x);
+    let mut states: Vec<(f64, Vec<f64>)> = vec![(0.0, x.clone())]; // newest last, at most 3
+    let mut stats = Stats3d::default();
+    let mut history = Vec::new();
+    let mut failure = None;
+    let f0 = cell_fields(pb, &x);
+    let (psc, j, p) = probes.bottom(pb, &x);
+    history.push(Row3d {
+        row: HistoryRow {
+            t: 0.0,
+            load: pb.setup.load.traction(0.0),
+            top_displacement: probes.top_displacement(&x),
+            top_outflow: 0.0,
+            psc_bottom: psc,
+            j_bottom: j,
+            p_bottom: p,
+            mean_f: f0.mean_f,
+            mean_beta: f0.mean_beta,
+        },
+        reactions: probes.reactions(&vec![0.0; n]),
+        dt: 0.0,
+        newton: 0,
+    });
+    if is_output(0.0) {
+        if let Err(e) = hook(pb, 0.0, &x, &f0) {
+            failure = Some(e);
+        }
+    }
+    let (mut int_f, mut int_b) = (0.0, 0.0);
+    let (mut last_f, mut last_b) = (f0.mean_f, f0.mean_beta.unwrap_or(0.0));
+    let mut h = c.dt_initial.min(c.dt_max);
+    let h_min = 1e-10 * t_end;
+    let mut t = 0.0;
+    'stops: for &stop in &stops {
+        while t < stop && failure.is_none() {
+            let remaining = stop - t;
+            let hit = h >= remaining * (1.0 - 1e-9);
+            let hs = if hit {
+                remaining
+            } else if h > 0.5 * remaining {
+                0.5 * remaining
+            } else {
+                h
+            };
+            let t_new = if hit { stop } else { t + hs };
+            let (x_n, x_nm1) = (
+                &states[states.len() - 1].1,
+                &states[states.len().saturating_sub(2)].1,
+            );
+            let h_prev = if states.len() >= 2 {
+                states[states.len() - 1].0 - states[states.len() - 2].0
+            } else {
+                0.0
+            };
+            let history_coeffs = if states.len() >= 2 {
+                History::bdf2(hs, h_prev)
+            } else {
+                History::backward_euler(hs)
+            };
+            // Predictor: extrapolation (linear, or quadratic with three states).
+            let pred: Vec<f64> = if states.len() >= 3 {
+                let (t0, x0) = (&states[states.len() - 3].0, &states[states.len() - 3].1);
+                let (t1, t2) = (states[states.len() - 2].0, states[states.len() - 1].0);
+                let (l0, l1, l2) = lagrange3(*t0, t1, t2, t_new);
+                (0..n)
+                    .map(|i| l0 * x0[i] + l1 * x_nm1[i] + l2 * x_n[i])
+                    .collect()
+            } else if states.len() == 2 {
+                (0..n)
+                    .map(|i| x_n[i] + hs / h_prev * (x_n[i] - x_nm1[i]))
+                    .collect()
+            } else {
+                x_n.clone()
+            };
+            let mut xt = pred.clone();
+            pb.apply_prescribed(&mut xt);
+            let (x_n, x_nm1) = (x_n.clone(), x_nm1.clone());
+            let result = pb
+                .newton(&mut xt, &x_n, &x_nm1, &history_coeffs, t_new)
+                .or_else(|e| {
+                    // A poor extrapolation can itself fail; retry from x_n once.
+                    if states.len() >= 2 {
+                        xt = x_n.clone();
+                        pb.apply_prescribed(&mut xt);
+                        pb.newton(&mut xt, &x_n, &x_nm1, &history_coeffs, t_new)
+                    } else {
+                        Err(e)
+                    }
+                });
+            match result {
+                Ok(its) => {
+                    stats.newton_iterations += its;
+                    let e: Vec<f64> = (0..n).map(|i| xt[i] - pred[i]).collect();
+                    let factor = match states.len() {
+                        1 => 0.0, // first step: no estimate
+                        2 => hs / (hs + h_prev),
+                        _ => 2.0 / 9.0,
+                    };
+                    let err = factor * weighted_error(pb, &e, &xt, c.rtol, c.atol);
+                    if err > 1.0 {
+                        stats.rejected_steps += 1;
+                        h = hs * (0.9 * err.powf(-1.0 / 3.0)).clamp(0.2, 0.9);
+                        if h < h_min {
+                            failure = Some(Error::NoConvergence {
+                                t,
+                                step: stats.steps,
+                                dt: h,
+                                dt_min: h_min,
+                                reason: format!(
+                                    "the local error test keeps failing (estimate {err:.2})"
+                                ),
+                            });
+                        }
+                        continue;
+                    }
+                    // Accepted.
+                    stats.steps += 1;
+                    let r = match pb.assemble(&xt, &x_n, &x_nm1, &history_coeffs, t_new, false) {
+                        Ok(r) => r,
+                        Err(e) => {
+                            failure = Some(Error::NoConvergence {
+                                t,
+                                step: stats.steps,
+                                dt: hs,
+                                dt_min: h_min,
+                                reason: e.to_string(),
+                            });
+                            break 'stops;
+                        }
+                    };
+                    let fields = cell_fields(pb, &xt);
+                    let (psc, j, p) = probes.bottom(pb, &xt);
+                    let mb = fields.mean_beta.unwrap_or(0.0);
+                    int_f += 0.5 * hs * (last_f + fields.mean_f);
+                    int_b += 0.5 * hs * (last_b + mb);
+                    last_f = fields.mean_f;
+                    last_b = mb;
+                    history.push(Row3d {
+                        row: HistoryRow {
+                            t: t_new,
+                            load: pb.setup.load.traction(t_new),
+                            top_displacement: probes.top_displacement(&xt),
+                            top_outflow: probes.top_outflow(&r, history_coeffs.dt_eff),
+                            psc_bottom: psc,
+                            j_bottom: j,
+                            p_bottom: p,
+                            mean_f: fields.mean_f,
+                            mean_beta: fields.mean_beta,
+                        },
+                        reactions: probes.reactions(&r),
+                        dt: hs,
+                        newton: its,
+                    });
+                    if hit && is_output(t_new) {
+                        if let Err(e) = hook(pb, t_new, &xt, &fields) {
+                            failure = Some(e);
+                        }
+                    }
+                    t = t_new;
+                    states.push((t_new, xt));
+                    if states.len() > 3 {
+                        states.remove(0);
+                    }
+                    let grow = if err > 0.0 {
+                        (0.9 * err.powf(-1.0 / 3.0)).clamp(0.2, 2.0)
+                    } else {
+                        2.0
+                    };
+                    let base = if hit { h.max(hs) } else { hs };
+                    h = (base * grow).min(c.dt_max);
+                }
+                Err(fail) => {
+                    stats.rejected_steps += 1;
+                    h = hs * 0.25;
+                    if h < h_min {
+                        failure = Some(match fail {
+                            SolveFailure::Compaction { element, qp, j } => Error::Compaction {
+                                t: t_new,
+                                location: format!("element {element}, quadrature point {qp}"),
+                                j,
+                                phi_sr: pb.setup.mixture.phi_sR,
+                            },
+                            other => Error::NoConvergence {
+                                t,
+                                step: stats.steps,
+                                dt: hs,
+                                dt_min: h_min,
+                                reason: other.to_string(),
+                            },
+                        });
+                    }
+                }
+            }
+        }
+        if failure.is_some() {
+            break;
+        }
+    }
+    let t_reached = history.last().map_or(0.0, |r| r.row.t);
+    stats.factorizations = pb.lu.stats.factorizations;
+    stats.factor_seconds = pb.lu.stats.factor_seconds;
+    stats.solve_seconds = pb.lu.stats.solve_seconds;
+    stats.assembly_seconds = pb.assembly_seconds;
+    let darcy = matches!(pb.setup.mixture.flow, crate::material::FlowLaw::Darcy);
+    Run3d {
+        history,
+        mean_f: if darcy || t_reached == 0.0 {
+            1.0
+        } else {
+            int_f / t_reached
+        },
+        mean_beta: if darcy {
+            None
+        } else if t_reached > 0.0 {
+            Some(int_b / t_reached)
+        } else {
+            Some(last_b)
+        },
+        stats,
+        failure,
+        wall_seconds: clock.elapsed().as_secs_f64(),
+    }
+}
+
+/// Lagrange weights at `t` for nodes t0, t1, t2.
+fn lagrange3(t0: f64, t1: f64, t2: f64, t: f64) -> (f64, f64, f64) {
+    let l0 = (t - t1) * (t - t2) / ((t0 - t1) * (t0 - t2));
+    let l1 = (t - t0) * (t - t2) / ((t1 - t0) * (t1 - t2));
+    let l2 = (t - t0) * (t - t1) / ((t2 - t0) * (t2 - t1));
+    (l0, l1, l2)
+}

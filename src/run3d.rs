@@ -1,0 +1,216 @@
+//! Running a 3D case: the solve, its files, its report. Called by the CLI.
+
+use crate::case::LoadedCase;
+use crate::error::Result;
+use crate::io::{self, vtk};
+use crate::physics::postprocess::CellFields;
+use crate::physics::stepping::{self, Row3d, Run3d};
+use crate::physics::Problem3d;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Peak resident memory of this process (MiB), from /proc (Linux).
+pub fn peak_memory_mib() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1024.0)
+}
+
+fn history_csv(pb: &Problem3d, rows: &[Row3d]) -> String {
+    let mut s = String::from(io::HISTORY_HEADER);
+    s.push_str(",dt,newton_iterations");
+    let axes = ["x", "y", "z"];
+    let probes = crate::physics::postprocess::Probes::new(pb);
+    for (name, _, comps) in &probes.reaction_groups {
+        for i in 0..3 {
+            if comps[i] {
+                let _ = write!(s, ",reaction_{name}_{}", axes[i]);
+            }
+        }
+    }
+    s.push('\n');
+    let num = |v: f64| {
+        if v.is_finite() {
+            format!("{v:e}")
+        } else {
+            String::new()
+        }
+    };
+    for r in rows {
+        let h = &r.row;
+        let cols = [
+            h.t,
+            h.load,
+            h.top_displacement,
+            h.top_outflow,
+            h.psc_bottom,
+            h.j_bottom,
+            h.p_bottom,
+            h.mean_f,
+        ];
+        let mut line: Vec<String> = cols.iter().map(|&v| num(v)).collect();
+        line.push(h.mean_beta.map_or(String::new(), num));
+        line.push(num(r.dt));
+        line.push(r.newton.to_string());
+        for (g, (_, _, comps)) in probes.reaction_groups.iter().enumerate() {
+            for i in 0..3 {
+                if comps[i] {
+                    line.push(num(r.reactions[g][i]));
+                }
+            }
+        }
+        let _ = writeln!(s, "{}", line.join(","));
+    }
+    s
+}
+
+fn write_fields(path: &Path, pb: &Problem3d, x: &[f64], f: &CellFields) -> Result<()> {
+    let mesh = &pb.setup.mesh;
+    let displacement = &x[..pb.n_u];
+    // P1 pressure at every node: corners carry it, edge nodes interpolate.
+    let mut pressure = vec![0.0; mesh.nodes.len()];
+    for t in &mesh.tets {
+        for a in 0..4 {
+            pressure[t[a]] = x[pb.n_u + pb.vertex_of[t[a]].expect("corner")];
+        }
+    }
+    for t in &mesh.tets {
+        for (e, &(a, b)) in crate::mesh::TET_EDGES.iter().enumerate() {
+            pressure[t[4 + e]] = 0.5 * (pressure[t[a]] + pressure[t[b]]);
+        }
+    }
+    let point = [
+        vtk::Field {
+            name: "displacement",
+            components: 3,
+            values: displacement,
+        },
+        vtk::Field {
+            name: "pressure",
+            components: 1,
+            values: &pressure,
+        },
+    ];
+    let cell = [
+        vtk::Field {
+            name: "J",
+            components: 1,
+            values: &f.J,
+        },
+        vtk::Field {
+            name: "porosity",
+            components: 1,
+            values: &f.porosity,
+        },
+        vtk::Field {
+            name: "f",
+            components: 1,
+            values: &f.f,
+        },
+        vtk::Field {
+            name: "beta",
+            components: 1,
+            values: &f.beta,
+        },
+        vtk::Field {
+            name: "k0",
+            components: 1,
+            values: &f.k0,
+        },
+        vtk::Field {
+            name: "q",
+            components: 3,
+            values: &f.q,
+        },
+        vtk::Field {
+            name: "cauchy_stress",
+            components: 9,
+            values: &f.cauchy,
+        },
+        vtk::Field {
+            name: "psc_zZ",
+            components: 1,
+            values: &f.psc_zz,
+        },
+    ];
+    vtk::write_vtu(path, mesh, &point, &cell)
+}
+
+/// Solve a 3D case and write `result.pvd` + `.vtu` files, `history.csv`
+/// and `summary.json` into `out`.
+pub fn run(loaded: &LoadedCase, out: &Path, quiet: bool) -> Result<Run3d> {
+    let setup = loaded.case.setup_3d(&loaded.path)?;
+    let mut pb = Problem3d::new(setup)?;
+    if !quiet {
+        println!(
+            "{}: {} nodes, {} tetrahedra, {} unknowns ({} free), {} nonzeros",
+            loaded.path.display(),
+            pb.setup.mesh.nodes.len(),
+            pb.setup.mesh.tets.len(),
+            pb.n,
+            pb.n_free,
+            pb.matrix.nnz()
+        );
+    }
+    std::fs::create_dir_all(out).map_err(|e| crate::error::Error::io(out, e))?;
+    let mut entries: Vec<(f64, String)> = Vec::new();
+    let out_dir = out.to_path_buf();
+    let mut index = 0usize;
+    let mut hook = |pb: &Problem3d, t: f64, x: &[f64], f: &CellFields| -> Result<()> {
+        let name = format!("result_{index:04}.vtu");
+        index += 1;
+        write_fields(&out_dir.join(&name), pb, x, f)?;
+        entries.push((t, name));
+        // Rewrite the collection each time, so it is valid if the run stops.
+        vtk::write_pvd(&out_dir.join("result.pvd"), &entries)?;
+        if !quiet {
+            println!(
+                "  t = {t:>10.4e} s  wrote {}",
+                out_dir.join(&entries[entries.len() - 1].1).display()
+            );
+        }
+        Ok(())
+    };
+    let run = stepping::run(&mut pb, &mut hook);
+    io::write_atomic(
+        &out.join("history.csv"),
+        history_csv(&pb, &run.history).as_bytes(),
+    )?;
+    let last = run.history.last().map(|r| r.row.clone());
+    let summary = serde_json::json!({
+        "status": if run.failure.is_none() { "completed" } else { "failed" },
+        "error": run.failure.as_ref().map(|e| e.to_string()),
+        "t_end": pb.setup.controls.t_end,
+        "t_reached": last.as_ref().map_or(0.0, |r| r.t),
+        "mean_f": run.mean_f,
+        "mean_beta": run.mean_beta,
+        "top_outflow_peak": run.history.iter().map(|r| r.row.top_outflow).filter(|v| v.is_finite()).fold(f64::NEG_INFINITY, f64::max),
+        "top_displacement_end": last.as_ref().map(|r| r.top_displacement),
+        "j_bottom_end": last.as_ref().map(|r| r.j_bottom),
+        "psc_bottom_end": last.as_ref().map(|r| r.psc_bottom),
+        "p_bottom_end": last.as_ref().map(|r| r.p_bottom),
+        "steps": run.stats.steps,
+        "rejected_steps": run.stats.rejected_steps,
+        "newton_iterations": run.stats.newton_iterations,
+        "factorizations": run.stats.factorizations,
+        "assembly_seconds": run.stats.assembly_seconds,
+        "factor_seconds": run.stats.factor_seconds,
+        "solve_seconds": run.stats.solve_seconds,
+        "wall_seconds": run.wall_seconds,
+        "peak_memory_mib": peak_memory_mib(),
+        "unknowns": pb.n,
+        "free_unknowns": pb.n_free,
+        "nonzeros": pb.matrix.nnz(),
+        "nodes": pb.setup.mesh.nodes.len(),
+        "elements": pb.setup.mesh.tets.len(),
+        "case": &loaded.case,
+    });
+    io::write_atomic(
+        &out.join("summary.json"),
+        serde_json::to_string_pretty(&summary)
+            .expect("json")
+            .as_bytes(),
+    )?;
+    Ok(run)
+}

@@ -1,0 +1,260 @@
+//! Sparse matrices on a pattern built once, and a scaled sparse LU.
+//!
+//! DESIGN: the pattern (CSC over the free unknowns) is built once from the
+//! element connectivity. Each element has a table of positions in the
+//! value array, so assembly writes straight into faer's storage without
+//! triplets. The LU is faer's, with its symbolic analysis (COLAMD ordering)
+//! done once per pattern. Before factorizing, rows and columns are scaled
+//! by 1/sqrt|a_ii|: in SI units the u and p blocks differ by ~1e20, and
+//! pivoting alone does not make that harmless. Every solve is checked by its
+//! residual and refined once. A solve that stays inaccurate is an error,
+//! never a silent answer.
+
+use crate::error::{Error, Result};
+use faer::linalg::solvers::Solve;
+use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
+
+/// A square CSC pattern with values.
+pub struct SparseMatrix {
+    pub n: usize,
+    pub col_ptr: Vec<usize>,
+    pub row_idx: Vec<usize>,
+    pub values: Vec<f64>,
+    symbolic: SymbolicSparseColMat<usize>,
+}
+
+impl SparseMatrix {
+    /// Build the pattern from the sets of coupled unknowns (one per element).
+    pub fn from_cliques(n: usize, cliques: &[Vec<usize>]) -> Self {
+        let mut cols: Vec<Vec<usize>> = vec![Vec::new(); n];
+        for c in cliques {
+            for &j in c {
+                cols[j].extend_from_slice(c);
+            }
+        }
+        let mut col_ptr = Vec::with_capacity(n + 1);
+        let mut row_idx = Vec::new();
+        col_ptr.push(0);
+        for col in cols.iter_mut() {
+            col.sort_unstable();
+            col.dedup();
+            row_idx.extend_from_slice(col);
+            col_ptr.push(row_idx.len());
+        }
+        let symbolic =
+            SymbolicSparseColMat::new_checked(n, n, col_ptr.clone(), None, row_idx.clone());
+        let nnz = row_idx.len();
+        Self {
+            n,
+            col_ptr,
+            row_idx,
+            values: vec![0.0; nnz],
+            symbolic,
+        }
+    }
+
+    /// Position of `(row, col)` in `values`.
+    pub fn position(&self, row: usize, col: usize) -> Option<usize> {
+        let s = &self.row_idx[self.col_ptr[col]..self.col_ptr[col + 1]];
+        s.binary_search(&row).ok().map(|k| self.col_ptr[col] + k)
+    }
+
+    pub fn nnz(&self) -> usize {
+        self.row_idx.len()
+    }
+
+    /// `y = A x`
+    pub fn mul(&self, x: &[f64], y: &mut [f64]) {
+        y.iter_mut().for_each(|v| *v = 0.0);
+        for j in 0..self.n {
+            for k in self.col_ptr[j]..self.col_ptr[j + 1] {
+                y[self.row_idx[k]] += self.values[k] * x[j];
+            }
+        }
+    }
+
+    fn diagonal(&self) -> Vec<f64> {
+        (0..self.n)
+            .map(|j| self.position(j, j).map_or(0.0, |k| self.values[k]))
+            .collect()
+    }
+}
+
+/// Factorization counters and timings for the log and the benchmark.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct LinearStats {
+    pub factorizations: usize,
+    pub solves: usize,
+    pub factor_seconds: f64,
+    pub solve_seconds: f64,
+}
+
+/// The scaled LU of one matrix.
+pub struct ScaledLu {
+    symbolic: Option<SymbolicLu<usize>>,
+    lu: Option<Lu<usize, f64>>,
+    scale: Vec<f64>,
+    scaled: Vec<f64>,
+    pub stats: LinearStats,
+}
+
+impl Default for ScaledLu {
+    fn default() -> Self {
+        Self {
+            symbolic: None,
+            lu: None,
+            scale: Vec::new(),
+            scaled: Vec::new(),
+            stats: LinearStats::default(),
+        }
+    }
+}
+
+impl ScaledLu {
+    /// Factor `D A D` with `D = diag(1/sqrt|a_ii|)`.
+    pub fn factor(&mut self, a: &SparseMatrix) -> Result<()> {
+        let clock = std::time::Instant::now();
+        self.scale = a
+            .diagonal()
+            .iter()
+            .map(|&d| {
+                if d.abs() > 0.0 && d.is_finite() {
+                    1.0 / d.abs().sqrt()
+                } else {
+                    1.0
+                }
+            })
+            .collect();
+        self.scaled.resize(a.values.len(), 0.0);
+        for j in 0..a.n {
+            for k in a.col_ptr[j]..a.col_ptr[j + 1] {
+                self.scaled[k] = a.values[k] * self.scale[a.row_idx[k]] * self.scale[j];
+            }
+        }
+        if self.scaled.iter().any(|v| !v.is_finite()) {
+            return Err(Error::LinearSolve(
+                "the tangent matrix has non-finite entries".into(),
+            ));
+        }
+        let mat = SparseColMatRef::new(a.symbolic.as_ref(), &self.scaled);
+        if self.symbolic.is_none() {
+            self.symbolic = Some(
+                SymbolicLu::try_new(a.symbolic.as_ref())
+                    .map_err(|e| Error::LinearSolve(format!("symbolic LU: {e:?}")))?,
+            );
+        }
+        let symbolic = self.symbolic.clone().expect("set above");
+        self.lu = Some(Lu::try_new_with_symbolic(symbolic, mat).map_err(|e| Error::LinearSolve(format!("numeric LU: {e:?} (singular tangent: check that the boundary conditions fix rigid motions)")))?);
+        self.stats.factorizations += 1;
+        self.stats.factor_seconds += clock.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    fn raw_solve(&self, b: &[f64]) -> Vec<f64> {
+        let n = b.len();
+        let mut y: Vec<f64> = b.iter().zip(&self.scale).map(|(v, s)| v * s).collect();
+        let lu = self.lu.as_ref().expect("factor before solve");
+        lu.solve_in_place(faer::MatMut::from_column_major_slice_mut(&mut y, n, 1));
+        y.iter().zip(&self.scale).map(|(v, s)| v * s).collect()
+    }
+
+    /// Solve `A x = b`, check the residual, refine once if needed.
+    pub fn solve(&mut self, a: &SparseMatrix, b: &[f64]) -> Result<Vec<f64>> {
+        let clock = std::time::Instant::now();
+        let mut x = self.raw_solve(b);
+        let mut r = vec![0.0; b.len()];
+        let scaled_norm = |v: &[f64], s: &[f64]| {
+            v.iter()
+                .zip(s)
+                .map(|(x, s)| (x * s).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        };
+        let bn = scaled_norm(b, &self.scale).max(1e-300);
+        let mut rel = f64::INFINITY;
+        for _ in 0..2 {
+            a.mul(&x, &mut r);
+            for i in 0..b.len() {
+                r[i] = b[i] - r[i];
+            }
+            rel = scaled_norm(&r, &self.scale) / bn;
+            if rel < 1e-10 {
+                break;
+            }
+            let dx = self.raw_solve(&r);
+            for i in 0..x.len() {
+                x[i] += dx[i];
+            }
+        }
+        self.stats.solves += 1;
+        self.stats.solve_seconds += clock.elapsed().as_secs_f64();
+        if !(rel < 1e-6) {
+            return Err(Error::LinearSolve(format!(
+                "inaccurate solve: relative residual {rel:.2e} after refinement"
+            )));
+        }
+        Ok(x)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn badly_scaled_saddle_point_is_solved_accurately() {
+        // [[A, B], [Bᵀ, −C]] with A ~ 1e2 and C ~ 1e-18: the 3D system's scales.
+        let n = 6;
+        let cliques: Vec<Vec<usize>> = vec![(0..n).collect()];
+        let mut m = SparseMatrix::from_cliques(n, &cliques);
+        let dense = |i: usize, j: usize| -> f64 {
+            match (i < 4, j < 4) {
+                (true, true) => {
+                    if i == j {
+                        200.0 + i as f64
+                    } else {
+                        -10.0 / (1.0 + (i + j) as f64)
+                    }
+                }
+                (true, false) | (false, true) => 1e-8 * (1.0 + ((i * 7 + j * 3) % 5) as f64),
+                (false, false) => {
+                    if i == j {
+                        -1e-18 * (2.0 + i as f64)
+                    } else {
+                        -3e-19
+                    }
+                }
+            }
+        };
+        for j in 0..n {
+            for i in 0..n {
+                let k = m.position(i, j).unwrap();
+                m.values[k] = dense(i, j);
+            }
+        }
+        let x_true: Vec<f64> = (0..n)
+            .map(|i| {
+                if i < 4 {
+                    1e-4 * (i as f64 + 1.0)
+                } else {
+                    1e4 * (i as f64 - 2.0)
+                }
+            })
+            .collect();
+        let mut b = vec![0.0; n];
+        m.mul(&x_true, &mut b);
+        let mut lu = ScaledLu::default();
+        lu.factor(&m).unwrap();
+        let x = lu.solve(&m, &b).unwrap();
+        for i in 0..n {
+            // Each unknown to 1e-8 of its own scale.
+            assert!(
+                (x[i] - x_true[i]).abs() < 1e-8 * x_true[i].abs(),
+                "x[{i}] = {} vs {}",
+                x[i],
+                x_true[i]
+            );
+        }
+    }
+}
