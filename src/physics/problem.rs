@@ -123,6 +123,8 @@ pub struct Problem3d {
     pub scale_p: f64,
     pub length_scale: f64,
     pub assembly_seconds: f64,
+    /// normalised residuals (u, p) of the last Newton solve, per iteration
+    pub newton_log: Vec<(f64, f64)>,
 }
 
 /// Map `(s,t)` on a 6-node face to position, `dA` vector (area-weighted normal).
@@ -213,6 +215,33 @@ impl Problem3d {
                 }
             }
         }
+        Self::with_constraints(setup, geometry, vertex_of, vertex_nodes, fixed, traction_unit, flux_load)
+    }
+
+    /// A problem whose prescribed unknowns are given explicitly (the
+    /// boundary conditions still supply the loads): for patch tests and
+    /// manufactured solutions that constrain interior nodes.
+    pub fn new_with_constraints(setup: Setup3d, fixed: impl Fn(usize, &Self) -> Option<f64>) -> Result<Self> {
+        let base = Self::new(setup)?;
+        let fixed: Vec<Option<f64>> = (0..base.n).map(|i| fixed(i, &base)).collect();
+        let Self { setup, geometry, vertex_of, vertex_nodes, traction_unit, flux_load, .. } = base;
+        Self::with_constraints(setup, geometry, vertex_of, vertex_nodes, fixed, traction_unit, flux_load)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn with_constraints(
+        setup: Setup3d,
+        geometry: Vec<ElementGeometry>,
+        vertex_of: Vec<Option<usize>>,
+        vertex_nodes: Vec<usize>,
+        fixed: Vec<Option<f64>>,
+        traction_unit: Vec<f64>,
+        flux_load: Vec<f64>,
+    ) -> Result<Self> {
+        let mesh = &setup.mesh;
+        let nn = mesh.nodes.len();
+        let n_u = 3 * nn;
+        let n = fixed.len();
         let mut free = vec![usize::MAX; n];
         let mut n_free = 0;
         for i in 0..n {
@@ -290,6 +319,7 @@ impl Problem3d {
             flux_load,
             lu: ScaledLu::default(),
             assembly_seconds: 0.0,
+            newton_log: Vec::new(),
         })
     }
 
@@ -400,6 +430,7 @@ impl Problem3d {
         for it in 0..max {
             let (nu, np) = self.residual_norms(&r);
             log.push((nu, np));
+            self.newton_log = log.clone();
             if nu < tol && np < tol {
                 return Ok(it);
             }
