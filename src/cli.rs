@@ -73,6 +73,19 @@ pub enum Command {
     },
     /// List the β laws with their formulas and coefficients
     Laws,
+    /// Time the 3D cylinder (Tek and Darcy, 100 s) and compare it with the 1D solver
+    #[command(
+        name = "bench-3d",
+        after_help = "Example:\n  cargo run --release -- bench-3d --mesh meshes/cylinder_medium.msh"
+    )]
+    Bench3d {
+        /// mesh to run the paper's cylinder case on
+        #[arg(long, default_value = "meshes/cylinder_medium.msh")]
+        mesh: PathBuf,
+        /// override a case key, e.g. --set time.rtol=1e-4
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
     /// Describe a gmsh mesh: counts, groups, bounding box, volume, quality
     #[command(
         name = "mesh-info",
@@ -111,6 +124,7 @@ pub fn run(cli: Cli) -> Result<()> {
         } => sweep(&case, &beta, k0r.as_deref(), &out, &overrides(&set)?),
         Command::Check { case, set } => check(&case, &overrides(&set)?),
         Command::MeshInfo { mesh } => mesh_info(&mesh),
+        Command::Bench3d { mesh, set } => bench_3d(&mesh, &overrides(&set)?),
         Command::Laws => {
             print!("{}", laws_table());
             Ok(())
@@ -543,5 +557,90 @@ fn mesh_info(path: &Path) -> Result<()> {
         "quality          worst edge ratio {:.2}, worst shape measure {:.3} (1 = regular)",
         q.worst_edge_ratio, q.worst_shape
     );
+    Ok(())
+}
+
+fn bench_3d(mesh: &Path, set: &[(String, String)]) -> Result<()> {
+    let case3 = Path::new("cases/paper/cylinder_confined.toml");
+    let case1 = Path::new("cases/paper/confined_1d.toml");
+    let mesh_abs = std::fs::canonicalize(mesh).map_err(|e| Error::io(mesh, e))?;
+    println!(
+        "biphasic bench-3d: {} on {}, {} threads",
+        case3.display(),
+        mesh.display(),
+        rayon::current_num_threads()
+    );
+    println!(
+        "{:<12} {:>9} {:>6} {:>4} {:>7} {:>7} {:>9} {:>9} {:>8} {:>8} {:>9} {:>10} {:>10} {:>10}",
+        "flow",
+        "unknowns",
+        "steps",
+        "rej",
+        "newton",
+        "factor",
+        "assembly",
+        "factor_s",
+        "solve_s",
+        "wall_s",
+        "peak_MiB",
+        "u(10s)",
+        "u(100s)",
+        "p0(100s)"
+    );
+    for flow in ["forchheimer", "darcy"] {
+        let mut o = set.to_vec();
+        o.push(("model.flow".into(), flow.into()));
+        o.push(("mesh.file".into(), format!("\"{}\"", mesh_abs.display())));
+        o.push(("output.times".into(), "[10.0, 100.0]".into()));
+        let loaded = case::load(case3, &o)?;
+        let setup = loaded.case.setup_3d(case3)?;
+        let mut pb = crate::physics::Problem3d::new(setup)?;
+        let run = crate::physics::stepping::run(&mut pb, &mut |_, _, _, _| Ok(()));
+        if let Some(e) = run.failure {
+            return Err(e);
+        }
+        // Reference: the 1D column, far finer than the 3D mesh in space and time.
+        let r1 = confined1d::run(
+            &case::load(
+                case1,
+                &[
+                    ("model.flow".into(), flow.into()),
+                    ("discretisation.nodes".into(), "1281".into()),
+                    ("time.rtol".into(), "1e-7".into()),
+                ],
+            )?
+            .case
+            .setup(case1)?,
+        );
+        let at3 = |t: f64| {
+            run.history
+                .iter()
+                .find(|r| (r.row.t - t).abs() < 1e-9 * t)
+                .map(|r| r.row.clone())
+        };
+        let at1 = |t: f64| {
+            r1.history
+                .iter()
+                .find(|r| (r.t - t).abs() < 1e-9 * t)
+                .cloned()
+        };
+        let (a10, a100, b10, b100) = (
+            at3(10.0).expect("row"),
+            at3(100.0).expect("row"),
+            at1(10.0).expect("row"),
+            at1(100.0).expect("row"),
+        );
+        let e = |x: f64, y: f64, s: f64| format!("{:+.3}%", 100.0 * (x - y) / s);
+        let s = &run.stats;
+        println!(
+            "{:<12} {:>9} {:>6} {:>4} {:>7} {:>7} {:>9.1} {:>9.1} {:>8.1} {:>8.1} {:>9.0} {:>10} {:>10} {:>10}",
+            flow, pb.n, s.steps, s.rejected_steps, s.newton_iterations, s.factorizations, s.assembly_seconds, s.factor_seconds, s.solve_seconds, run.wall_seconds,
+            crate::run3d::peak_memory_mib().unwrap_or(f64::NAN),
+            e(a10.top_displacement, b10.top_displacement, b10.top_displacement),
+            e(a100.top_displacement, b100.top_displacement, b100.top_displacement),
+            e(a100.p_bottom, b100.p_bottom, b100.load.abs())
+        );
+    }
+    println!("errors: u_top relative to the 1D value; p(0) relative to the applied load");
     Ok(())
 }

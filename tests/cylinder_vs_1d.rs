@@ -12,10 +12,28 @@ use common::*;
 /// relative error of a vanishing quantity measures nothing).
 fn errors(flow: &str, mesh: &str, t_end: f64, times: &[f64]) -> Vec<[f64; 4]> {
     let te = t_end.to_string();
-    let ot = format!("[{}]", times.iter().map(|t| format!("{t:.1}")).collect::<Vec<_>>().join(", "));
+    let ot = format!(
+        "[{}]",
+        times
+            .iter()
+            .map(|t| format!("{t:.1}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
     let mesh_key = format!("\"../../meshes/{mesh}\"");
-    let d3 = run_3d(cylinder_setup(&[("model.flow", flow), ("mesh.file", &mesh_key), ("time.t_end", &te), ("output.times", &ot)]));
-    let d1 = run_ok(&paper_setup(&[("model.flow", flow), ("time.t_end", &te), ("output.times", &ot), ("time.rtol", "1e-6"), ("discretisation.nodes", "641")]));
+    let d3 = run_3d(cylinder_setup(&[
+        ("model.flow", flow),
+        ("mesh.file", &mesh_key),
+        ("time.t_end", &te),
+        ("output.times", &ot),
+    ]));
+    let d1 = run_ok(&paper_setup(&[
+        ("model.flow", flow),
+        ("time.t_end", &te),
+        ("output.times", &ot),
+        ("time.rtol", "1e-6"),
+        ("discretisation.nodes", "641"),
+    ]));
     times
         .iter()
         .map(|&t| {
@@ -58,7 +76,12 @@ fn error_falls_from_coarse_to_medium() {
     for k in 0..4 {
         let worst = |e: &[[f64; 4]]| e.iter().map(|r| r[k].abs()).fold(0.0, f64::max);
         let (c, m) = (worst(&coarse), worst(&medium));
-        assert!(m < c, "quantity {k}: medium {:.3}% is not below coarse {:.3}%", 100.0 * m, 100.0 * c);
+        assert!(
+            m < c,
+            "quantity {k}: medium {:.3}% is not below coarse {:.3}%",
+            100.0 * m,
+            100.0 * c
+        );
         // The bar: within 0.5% of the 1D solver on the medium mesh.
         assert!(m < 0.005, "quantity {k}: medium error {:.3}%", 100.0 * m);
     }

@@ -10,14 +10,32 @@ fn two_runs_write_identical_results() {
     for k in 0..2 {
         let out = scratch_dir(&format!("det{k}"));
         let o = Command::new(env!("CARGO_BIN_EXE_biphasic"))
-            .args(["run", "cases/paper/cylinder_confined.toml", "--out", out.to_str().unwrap(), "--set", "time.t_end=3.0", "--set", "output.times=[3.0]"])
+            .args([
+                "run",
+                "cases/paper/cylinder_confined.toml",
+                "--out",
+                out.to_str().unwrap(),
+                "--set",
+                "time.t_end=3.0",
+                "--set",
+                "output.times=[3.0]",
+            ])
             .current_dir(env!("CARGO_MANIFEST_DIR"))
             .output()
             .unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        outputs.push((std::fs::read(out.join("history.csv")).unwrap(), std::fs::read(out.join("result_0000.vtu")).unwrap()));
+        outputs.push((
+            std::fs::read(out.join("history.csv")).unwrap(),
+            std::fs::read(out.join("result_0000.vtu")).unwrap(),
+        ));
         assert!(out.join("result.pvd").exists());
     }
-    assert!(outputs[0].0 == outputs[1].0, "history.csv differs between runs");
-    assert!(outputs[0].1 == outputs[1].1, "result_0000.vtu differs between runs");
+    assert!(
+        outputs[0].0 == outputs[1].0,
+        "history.csv differs between runs"
+    );
+    assert!(
+        outputs[0].1 == outputs[1].1,
+        "result_0000.vtu differs between runs"
+    );
 }

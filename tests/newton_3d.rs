@@ -13,10 +13,14 @@ fn quadratic_convergence_on_forchheimer() {
     let x0 = vec![0.0; pb.n];
     let mut x = x0.clone();
     pb.apply_prescribed(&mut x);
-    pb.newton(&mut x, &x0, &x0, &History::backward_euler(5.0), 5.0).unwrap();
+    pb.newton(&mut x, &x0, &x0, &History::backward_euler(5.0), 5.0)
+        .unwrap();
     let r: Vec<f64> = pb.newton_log.iter().map(|(u, p)| u.max(*p)).collect();
     println!("normalised residuals: {r:?}");
-    let rates: Vec<f64> = r.windows(3).map(|w| (w[2] / w[1]).ln() / (w[1] / w[0]).ln()).collect();
+    let rates: Vec<f64> = r
+        .windows(3)
+        .map(|w| (w[2] / w[1]).ln() / (w[1] / w[0]).ln())
+        .collect();
     println!("observed orders log(r_k+1/r_k)/log(r_k/r_k-1): {rates:?}");
     // Quadratic: the last full step's order ≈ 2 (a modified Newton or a
     // wrong tangent block gives ≈ 1). Accept ≥ 1.6 for the pre-asymptotic

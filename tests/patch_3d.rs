@@ -17,7 +17,8 @@ use nalgebra::{Matrix3, Vector3};
 fn distorted_setup() -> Setup3d {
     let mut setup = common::cylinder_setup(&[("conductivity.k1R", "3e-14")]);
     let mut mesh = setup.mesh.clone();
-    let on_boundary: std::collections::HashSet<usize> = mesh.faces.iter().flat_map(|f| f.nodes).collect();
+    let on_boundary: std::collections::HashSet<usize> =
+        mesh.faces.iter().flat_map(|f| f.nodes).collect();
     // Each interior corner moves by up to 15% of its shortest edge (the
     // layers under the top are thin), in a direction that varies from node to node.
     let mut shortest = vec![f64::INFINITY; mesh.nodes.len()];
@@ -28,7 +29,8 @@ fn distorted_setup() -> Setup3d {
             shortest[t[b]] = shortest[t[b]].min(l);
         }
     }
-    let corners: std::collections::BTreeSet<usize> = mesh.tets.iter().flat_map(|t| t[..4].to_vec()).collect();
+    let corners: std::collections::BTreeSet<usize> =
+        mesh.tets.iter().flat_map(|t| t[..4].to_vec()).collect();
     for &c in &corners {
         if !on_boundary.contains(&c) {
             let s = c as f64;
@@ -43,8 +45,25 @@ fn distorted_setup() -> Setup3d {
             mesh.nodes[t[4 + e]] = (mesh.nodes[t[a]] + mesh.nodes[t[b]]) * 0.5;
         }
     }
-    let groups: Vec<usize> = (0..mesh.groups.len()).filter(|&g| mesh.groups[g].dim == 2).collect();
-    setup.boundaries = groups.iter().flat_map(|&g| [Boundary::Displacement { group: g, components: [true; 3], value: [0.0; 3] }, Boundary::Pressure { group: g, value: 0.0 }]).collect();
+    let groups: Vec<usize> = (0..mesh.groups.len())
+        .filter(|&g| mesh.groups[g].dim == 2)
+        .collect();
+    setup.boundaries = groups
+        .iter()
+        .flat_map(|&g| {
+            [
+                Boundary::Displacement {
+                    group: g,
+                    components: [true; 3],
+                    value: [0.0; 3],
+                },
+                Boundary::Pressure {
+                    group: g,
+                    value: 0.0,
+                },
+            ]
+        })
+        .collect();
     setup.mesh = mesh;
     setup
 }
@@ -66,8 +85,21 @@ fn exact_fields(pb: &Problem3d, grad_u: &Matrix3<f64>, p0: f64, g: &Vector3<f64>
 /// Solve from a guess away from `exact`; the largest errors (u, p) relative to the field scales.
 fn solve_and_compare(pb: &mut Problem3d, exact: &[f64]) -> (f64, f64, usize) {
     // J_n = J: the rate term vanishes at the exact fields.
-    let mut x: Vec<f64> = exact.iter().enumerate().map(|(i, v)| if pb.fixed[i].is_some() { *v } else if i < pb.n_u { 0.98 * v } else { v + 5e3 * (i as f64).sin() }).collect();
-    pb.newton(&mut x, exact, exact, &History::backward_euler(1.0), 1.0).unwrap();
+    let mut x: Vec<f64> = exact
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            if pb.fixed[i].is_some() {
+                *v
+            } else if i < pb.n_u {
+                0.98 * v
+            } else {
+                v + 5e3 * (i as f64).sin()
+            }
+        })
+        .collect();
+    pb.newton(&mut x, exact, exact, &History::backward_euler(1.0), 1.0)
+        .unwrap();
     let scale = |r: std::ops::Range<usize>| exact[r].iter().fold(0.0f64, |a, b| a.max(b.abs()));
     let (su, sp) = (scale(0..pb.n_u), scale(pb.n_u..pb.n));
     let (mut eu, mut ep, mut free) = (0.0f64, 0.0f64, 0);
@@ -119,7 +151,14 @@ fn uniform_pressure_gradient_under_homogeneous_deformation() {
     let boundary_p: Vec<bool> = (0..probe.n).map(|i| probe.fixed[i].is_some()).collect();
     drop(probe);
     // Every u prescribed; p prescribed on the boundary only.
-    let mut pb = Problem3d::new_with_constraints(setup, |i, pb| if i < pb.n_u || boundary_p[i] { Some(exact[i]) } else { None }).unwrap();
+    let mut pb = Problem3d::new_with_constraints(setup, |i, pb| {
+        if i < pb.n_u || boundary_p[i] {
+            Some(exact[i])
+        } else {
+            None
+        }
+    })
+    .unwrap();
     let (_, ep, free) = solve_and_compare(&mut pb, &exact);
     println!("{free} free pressures: error {ep:.1e}");
     assert!(free > 20);

@@ -215,17 +215,44 @@ impl Problem3d {
                 }
             }
         }
-        Self::with_constraints(setup, geometry, vertex_of, vertex_nodes, fixed, traction_unit, flux_load)
+        Self::with_constraints(
+            setup,
+            geometry,
+            vertex_of,
+            vertex_nodes,
+            fixed,
+            traction_unit,
+            flux_load,
+        )
     }
 
     /// A problem whose prescribed unknowns are given explicitly (the
     /// boundary conditions still supply the loads): for patch tests and
     /// manufactured solutions that constrain interior nodes.
-    pub fn new_with_constraints(setup: Setup3d, fixed: impl Fn(usize, &Self) -> Option<f64>) -> Result<Self> {
+    pub fn new_with_constraints(
+        setup: Setup3d,
+        fixed: impl Fn(usize, &Self) -> Option<f64>,
+    ) -> Result<Self> {
         let base = Self::new(setup)?;
         let fixed: Vec<Option<f64>> = (0..base.n).map(|i| fixed(i, &base)).collect();
-        let Self { setup, geometry, vertex_of, vertex_nodes, traction_unit, flux_load, .. } = base;
-        Self::with_constraints(setup, geometry, vertex_of, vertex_nodes, fixed, traction_unit, flux_load)
+        let Self {
+            setup,
+            geometry,
+            vertex_of,
+            vertex_nodes,
+            traction_unit,
+            flux_load,
+            ..
+        } = base;
+        Self::with_constraints(
+            setup,
+            geometry,
+            vertex_of,
+            vertex_nodes,
+            fixed,
+            traction_unit,
+            flux_load,
+        )
     }
 
     #[allow(clippy::too_many_arguments)]

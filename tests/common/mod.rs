@@ -90,14 +90,23 @@ times = [1.0, 5.0, 20.0, 60.0]
 nodes = 321
 "#;
 
-pub const CYLINDER_CASE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/cases/paper/cylinder_confined.toml");
+pub const CYLINDER_CASE: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/cases/paper/cylinder_confined.toml"
+);
 
 /// The shipped 3D cylinder case with overrides, validated (mesh read).
 pub fn cylinder_setup(overrides: &[(&str, &str)]) -> biphasic::physics::Setup3d {
     let path = Path::new(CYLINDER_CASE);
     let text = std::fs::read_to_string(path).unwrap();
-    let o: Vec<(String, String)> = overrides.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect();
-    case::parse_case(&text, path, &o).unwrap().setup_3d(path).unwrap()
+    let o: Vec<(String, String)> = overrides
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
+    case::parse_case(&text, path, &o)
+        .unwrap()
+        .setup_3d(path)
+        .unwrap()
 }
 
 /// Run a 3D setup without writing files.
@@ -112,5 +121,9 @@ pub fn run_3d(setup: biphasic::physics::Setup3d) -> biphasic::physics::stepping:
 
 /// The row of a 3D history at time `t` (stepped onto exactly).
 pub fn at3(history: &[biphasic::physics::stepping::Row3d], t: f64) -> &HistoryRow {
-    &history.iter().find(|r| (r.row.t - t).abs() < 1e-9 * t.max(1.0)).unwrap_or_else(|| panic!("no 3D row at t = {t}")).row
+    &history
+        .iter()
+        .find(|r| (r.row.t - t).abs() < 1e-9 * t.max(1.0))
+        .unwrap_or_else(|| panic!("no 3D row at t = {t}"))
+        .row
 }
