@@ -7,7 +7,8 @@ use biphasic::physics::Problem3d;
 
 #[test]
 fn quadratic_convergence_on_forchheimer() {
-    let mut pb = Problem3d::new(common::cylinder_setup(&[])).unwrap();
+    // Full Newton: the default (modified) keeps old factorizations on purpose.
+    let mut pb = Problem3d::new(common::cylinder_setup(&[("solver.newton", "full")])).unwrap();
     // One backward-Euler step of 5 s from rest, half-way up the ramp:
     // a strongly nonlinear step (f ≈ 0.8 at the top).
     let x0 = vec![0.0; pb.n];

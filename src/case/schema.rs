@@ -313,4 +313,7 @@ pub struct SolverInput {
     /// Newton iterations per step before the step is retried smaller; default 12
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_newton: Option<usize>,
+    /// "full" (refactor every iteration) or "modified" (reuse the factorization)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub newton: Option<crate::physics::problem::NewtonKind>,
 }

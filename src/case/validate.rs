@@ -8,7 +8,10 @@ use crate::error::Result;
 use crate::load::LoadCurve;
 use crate::material::conductivity::Axis;
 use crate::material::{BetaLaw, Conductivity, FlowLaw, HolmesMow, K0Profile, Mixture, NamedBeta};
-use crate::physics::problem::{Boundary, Controls, Setup3d};
+use crate::physics::problem::{Boundary, Controls, NewtonKind, Setup3d};
+
+/// Chosen by `bench-3d` (see the README).
+pub const DEFAULT_NEWTON: NewtonKind = NewtonKind::Modified;
 use std::path::Path;
 
 struct Checker<'a> {
@@ -632,6 +635,7 @@ impl Case {
                 dt_initial,
                 dt_max,
                 max_newton,
+                newton: s.newton.unwrap_or(DEFAULT_NEWTON),
                 output_times: self.output.times.clone(),
             },
         })

@@ -50,6 +50,7 @@ pub struct Controls {
     pub dt_initial: f64,
     pub dt_max: f64,
     pub max_newton: usize,
+    pub newton: NewtonKind,
     pub output_times: Vec<f64>,
 }
 
@@ -125,6 +126,18 @@ pub struct Problem3d {
     pub assembly_seconds: f64,
     /// normalised residuals (u, p) of the last Newton solve, per iteration
     pub newton_log: Vec<(f64, f64)>,
+    /// Δt_eff of the factorization held by `lu`, if it may be reused
+    factor_dt: Option<f64>,
+}
+
+/// How Newton's method uses the tangent.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum NewtonKind {
+    /// refactor the consistent tangent at every iteration
+    Full,
+    /// keep a factorization while the residual contracts fast enough
+    Modified,
 }
 
 /// Map `(s,t)` on a 6-node face to position, `dA` vector (area-weighted normal).
@@ -347,6 +360,7 @@ impl Problem3d {
             lu: ScaledLu::default(),
             assembly_seconds: 0.0,
             newton_log: Vec::new(),
+            factor_dt: None,
         })
     }
 
@@ -441,7 +455,14 @@ impl Problem3d {
     }
 
     /// Newton's method for one step, from the initial guess in `x`
-    /// (prescribed values already set). Returns the iteration count.
+    /// (prescribed values already set). Returns the iteration count and
+    /// the full residual at the solution (reactions and boundary outflow).
+    ///
+    /// `NewtonKind::Full` factors the consistent tangent at every
+    /// iteration (quadratic convergence). `NewtonKind::Modified` keeps a
+    /// factorization, within the step and across steps of the same
+    /// Δt_eff, as long as the residual contracts by at least 2× per
+    /// iteration, and assembles the tangent only when it refactors.
     pub fn newton(
         &mut self,
         x: &mut [f64],
@@ -449,25 +470,49 @@ impl Problem3d {
         x_nm1: &[f64],
         history: &History,
         t: f64,
-    ) -> std::result::Result<usize, SolveFailure> {
+    ) -> std::result::Result<(usize, Vec<f64>), SolveFailure> {
         let tol = 1e-10;
+        let modified = self.setup.controls.newton == NewtonKind::Modified;
+        let max = if modified {
+            2 * self.setup.controls.max_newton
+        } else {
+            self.setup.controls.max_newton
+        };
         let mut log = Vec::new();
-        let max = self.setup.controls.max_newton;
-        let mut r = self.assemble(x, x_n, x_nm1, history, t, true)?;
-        for it in 0..max {
+        // The p-block of the tangent scales with Δt_eff: a factorization from
+        // a step of very different size is too poor to keep (the contraction
+        // test below catches the rest).
+        if self
+            .factor_dt
+            .is_some_and(|dt| !(0.7..=1.4).contains(&(history.dt_eff / dt)))
+        {
+            self.factor_dt = None;
+        }
+        if !modified {
+            self.factor_dt = None;
+        }
+        let mut need_tangent = self.factor_dt.is_none();
+        let mut r = self.assemble(x, x_n, x_nm1, history, t, need_tangent)?;
+        for it in 0..=max {
             let (nu, np) = self.residual_norms(&r);
             log.push((nu, np));
             self.newton_log = log.clone();
             if nu < tol && np < tol {
-                return Ok(it);
+                return Ok((it, r));
+            }
+            if it == max {
+                break;
+            }
+            if need_tangent {
+                self.lu
+                    .factor(&self.matrix)
+                    .map_err(|e| SolveFailure::Linear(e.to_string()))?;
+                self.factor_dt = Some(history.dt_eff);
             }
             let rhs: Vec<f64> = (0..self.n)
                 .filter(|&i| self.fixed[i].is_none())
                 .map(|i| -r[i])
                 .collect();
-            self.lu
-                .factor(&self.matrix)
-                .map_err(|e| SolveFailure::Linear(e.to_string()))?;
             let dx = self
                 .lu
                 .solve(&self.matrix, &rhs)
@@ -476,7 +521,7 @@ impl Problem3d {
             let merit = nu.max(np);
             let mut alpha = 1.0;
             let base = x.to_vec();
-            let mut accepted = false;
+            let mut accepted = None;
             for _ in 0..5 {
                 for i in 0..self.n {
                     let f = self.free[i];
@@ -484,12 +529,13 @@ impl Problem3d {
                         x[i] = base[i] + alpha * dx[f];
                     }
                 }
-                match self.assemble(x, x_n, x_nm1, history, t, true) {
+                // Full Newton assembles the next tangent with each trial (the
+                // accepted one is the one it factors next).
+                match self.assemble(x, x_n, x_nm1, history, t, !modified) {
                     Ok(rn) => {
                         let (a, b) = self.residual_norms(&rn);
                         if a.max(b) < merit || alpha < 0.1 {
-                            r = rn;
-                            accepted = true;
+                            accepted = Some((rn, a.max(b)));
                             break;
                         }
                     }
@@ -498,15 +544,19 @@ impl Problem3d {
                 }
                 alpha *= 0.5;
             }
-            if !accepted {
+            let Some((rn, new_merit)) = accepted else {
                 return Err(SolveFailure::NoConvergence { history: log });
+            };
+            r = rn;
+            if modified {
+                // A slow contraction means the kept tangent is stale.
+                need_tangent = new_merit > 0.5 * merit;
+                if need_tangent {
+                    r = self.assemble(x, x_n, x_nm1, history, t, true)?;
+                }
             }
         }
-        let (nu, np) = self.residual_norms(&r);
-        log.push((nu, np));
-        if nu < tol && np < tol {
-            return Ok(max);
-        }
+        self.factor_dt = None;
         Err(SolveFailure::NoConvergence { history: log })
     }
 

@@ -135,7 +135,7 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook) -> Run3d {
     let mut h = c.dt_initial.min(c.dt_max);
     let h_min = 1e-10 * t_end;
     let mut t = 0.0;
-    'stops: for &stop in &stops {
+    for &stop in &stops {
         while t < stop && failure.is_none() {
             let remaining = stop - t;
             let hit = h >= remaining * (1.0 - 1e-9);
@@ -192,7 +192,7 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook) -> Run3d {
                     }
                 });
             match result {
-                Ok(its) => {
+                Ok((its, r)) => {
                     stats.newton_iterations += its;
                     let e: Vec<f64> = (0..n).map(|i| xt[i] - pred[i]).collect();
                     let factor = match states.len() {
@@ -219,19 +219,6 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook) -> Run3d {
                     }
                     // Accepted.
                     stats.steps += 1;
-                    let r = match pb.assemble(&xt, &x_n, &x_nm1, &history_coeffs, t_new, false) {
-                        Ok(r) => r,
-                        Err(e) => {
-                            failure = Some(Error::NoConvergence {
-                                t,
-                                step: stats.steps,
-                                dt: hs,
-                                dt_min: h_min,
-                                reason: e.to_string(),
-                            });
-                            break 'stops;
-                        }
-                    };
                     let fields = cell_fields(pb, &xt);
                     let (psc, j, p) = probes.bottom(pb, &xt);
                     let mb = fields.mean_beta.unwrap_or(0.0);
