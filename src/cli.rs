@@ -468,16 +468,27 @@ fn bench(path: &Path, repeat: usize, set: &[(String, String)]) -> Result<()> {
         "beta_law", "k0r", "wall_ms", "steps", "rej", "newton", "mean_f", "mean_beta", "max_dev"
     );
     let mut worst: f64 = 0.0;
+    let mut worst_peak: f64 = 0.0;
     for (((l, k, _), r), rf) in study.iter().zip(&runs).zip(&reference) {
         let dev_f = (r.mean_f - rf.mean_f).abs() / rf.mean_f;
         let dev_b = match (r.mean_beta, rf.mean_beta) {
             (Some(a), Some(b)) => (a - b).abs() / b,
             _ => 0.0,
         };
+        // The peak outflow too: a flux over the smallest cell, it is the
+        // reported quantity most sensitive to the grid.
+        let peak = |r: &confined1d::Run| {
+            r.history
+                .iter()
+                .map(|h| h.top_outflow)
+                .fold(f64::NEG_INFINITY, f64::max)
+        };
+        let dev_q = (peak(r) - peak(rf)).abs() / peak(rf);
         let dev = dev_f.max(dev_b);
+        worst_peak = worst_peak.max(dev_q);
         worst = worst.max(dev);
         println!(
-            "{:<16} {:>7.0e} {:>9.3} {:>6} {:>5} {:>7} {:>9.5} {:>12.5e} {:>9.1e}",
+            "{:<16} {:>7.0e} {:>9.3} {:>6} {:>5} {:>7} {:>9.5} {:>12.5e} {:>9.1e} {:>9.1e}",
             l,
             k,
             r.wall_seconds * 1e3,
@@ -486,7 +497,8 @@ fn bench(path: &Path, repeat: usize, set: &[(String, String)]) -> Result<()> {
             r.stats.newton_iterations,
             r.mean_f,
             r.mean_beta.unwrap_or(f64::NAN),
-            dev
+            dev,
+            dev_q
         );
         if let Some(e) = &r.failure {
             return Err(Error::NoConvergence {
@@ -507,6 +519,7 @@ fn bench(path: &Path, repeat: usize, set: &[(String, String)]) -> Result<()> {
         "largest relative deviation of <f>, <beta> from the reference (2401 nodes, grading 30, rtol 1e-8): {worst:.1e} ({})",
         if worst <= BENCH_TOLERANCE { "within 1e-3: 3 significant digits" } else { "NOT converged to 3 significant digits" }
     );
+    println!("largest relative deviation of the peak outflow: {worst_peak:.1e} (a flux over the finest cell: use --set time.rtol=1e-4 for outflow curves)");
     Ok(())
 }
 

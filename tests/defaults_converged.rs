@@ -34,3 +34,28 @@ fn defaults_give_three_digits() {
         assert!(df < 1e-3 && db < 1e-3, "{beta} {k}");
     }
 }
+
+#[test]
+fn default_outflow_peak_is_close_and_tight_rtol_is_closer() {
+    // The outflow is −d(u_top)/dt from the step's stage values; reading it
+    // off the state (a flux over the 0.6 µm top cell) was 11% off here.
+    let peak = |o: &[(&str, &str)]| {
+        run_ok(&paper_setup(o))
+            .history
+            .iter()
+            .map(|r| r.top_outflow)
+            .fold(0.0, f64::max)
+    };
+    let reference = peak(&[
+        ("discretisation.nodes", "2401"),
+        ("discretisation.grading", "30"),
+        ("time.rtol", "1e-8"),
+    ]);
+    let default = (peak(&[]) - reference).abs() / reference;
+    let tight = (peak(&[("time.rtol", "1e-4")]) - reference).abs() / reference;
+    println!(
+        "Tek, k0R = 1e-13: peak outflow error {default:.1e} at defaults, {tight:.1e} at rtol 1e-4"
+    );
+    // Measured 1.7e-2 and 1.2e-3.
+    assert!(default < 3e-2 && tight < 5e-3);
+}

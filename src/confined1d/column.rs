@@ -23,6 +23,14 @@ struct Face {
     cr: f64,
 }
 
+/// Stage quantities (see [`ColumnModel::stage_values`]).
+#[derive(Clone, Copy, Debug)]
+pub struct StageValues {
+    pub mean_f: f64,
+    pub mean_beta: Option<f64>,
+    pub top_displacement: f64,
+}
+
 /// Everything about the column that does not change during a run.
 #[derive(Clone, Debug)]
 pub struct ColumnModel {
@@ -59,7 +67,9 @@ pub struct Snapshot {
     pub beta: Vec<f64>,
     /// u_Z(L) = ζ(L) − L (m)
     pub top_displacement: f64,
-    /// Q_Z(L), positive out of the sample (m/s)
+    /// Q_Z(L), positive out of the sample (m/s), from the state alone (the
+    /// top half-cell's balance). Ill-conditioned on fine top cells; the run
+    /// reports −d(u_top)/dt instead (see `run`).
     pub top_outflow: f64,
     pub mean_f: f64,
     pub mean_beta: Option<f64>,
@@ -304,9 +314,9 @@ impl ColumnModel {
         }
     }
 
-    /// The space means of f and β at `(t, y)` (what the time–space means
-    /// integrate), without building the whole snapshot.
-    pub fn means(&self, t: f64, y: &[f64]) -> Result<(f64, Option<f64>), StepFailure> {
+    /// What the run integrates or differentiates at each stage: the space
+    /// means of f and β, and the top displacement.
+    pub fn stage_values(&self, t: f64, y: &[f64]) -> Result<StageValues, StepFailure> {
         let mut J = Vec::with_capacity(y.len() + 1);
         self.full(y, self.top_j(t)?, &mut J)?;
         let (mut P, mut dP) = (Vec::new(), Vec::new());
@@ -322,7 +332,16 @@ impl ColumnModel {
             }
         }
         let length = self.length();
-        Ok((sf / length, if darcy { None } else { Some(sb / length) }))
+        Ok(StageValues {
+            mean_f: sf / length,
+            mean_beta: if darcy { None } else { Some(sb / length) },
+            // u_Z(L) = ∫ (J − 1) dZ, by the same trapezoid rule as ζ
+            top_displacement: J
+                .iter()
+                .zip(&self.weights)
+                .map(|(j, w)| (j - 1.0) * w)
+                .sum(),
+        })
     }
 
     /// Every reported quantity at `(t, y)`.

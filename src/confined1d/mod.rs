@@ -22,6 +22,6 @@ mod column;
 mod grid;
 mod run;
 
-pub use column::{ColumnModel, Snapshot};
+pub use column::{ColumnModel, Snapshot, StageValues};
 pub use grid::graded_nodes;
 pub use run::{nodes_of, run, steady_j, HistoryRow, Profile, Run, Scheme, Setup};

@@ -1,0 +1,104 @@
+"""3D values along the cylinder axis on top of the 1D profiles, and the
+two solvers' histories, with their differences reported.
+
+    python post/compare_1d_3d.py --3d results/cylinder --1d results/tek -o docs/figures
+
+Writes compare_profiles.png and compare_histories.png and prints the
+largest difference relative to the 1D quantity's scale (u and J: their
+values; p: the applied load; outflow: its peak): along the axis at each
+output time, and in the histories at the instants both solvers stepped onto
+(output times, the end of the ramp, t_end).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import pathlib
+import sys
+
+os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
+import matplotlib  # noqa: E402
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pyvista as pv  # noqa: E402
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import results  # noqa: E402
+
+
+def axis_values(vtu: pathlib.Path, length: float, n: int = 101):
+    """p and J sampled on the axis x = y = 0, Z from 0 to L (reference configuration)."""
+    mesh = pv.read(vtu)
+    eps = 1e-9 * length
+    s = pv.Line((0.0, 0.0, eps), (0.0, 0.0, length - eps), resolution=n - 1).sample(mesh)
+    return np.asarray(s.points[:, 2]), np.asarray(s.point_data["pressure"]), np.asarray(s.point_data["J"])
+
+
+def compare(d3: pathlib.Path, d1: pathlib.Path, out: pathlib.Path) -> dict:
+    report = {}
+    prof1 = results.profiles(d1)
+    entries = results.pvd_entries(d3 / "result.pvd")
+    fig, (ax_p, ax_j) = plt.subplots(1, 2, figsize=(10, 4))
+    load = abs(results.history(d1)["load"]).max()
+    for t1, p1 in sorted(prof1.items()):
+        t3, vtu = results.nearest(entries, t1)
+        if abs(t3 - t1) > 1e-6 * max(1.0, t1):
+            continue
+        length = p1["Z"][-1]
+        z, p, j = axis_values(vtu, length)
+        p_ref = np.interp(z, p1["Z"], p1["p"])
+        j_ref = np.interp(z, p1["Z"], p1["J"])
+        report[f"p(t={t1:g})"] = float(np.nanmax(np.abs(p - p_ref)) / load)
+        report[f"J(t={t1:g})"] = float(np.nanmax(np.abs(j - j_ref) / j_ref))
+        ax_p.plot(p1["Z"] * 1e3, p1["p"] / 1e3, "-", label=f"1D, t = {t1:g} s")
+        ax_p.plot(z * 1e3, p / 1e3, "o", ms=3, label=f"3D axis, t = {t3:g} s")
+        ax_j.plot(p1["Z"] * 1e3, p1["J"], "-", label=f"1D, t = {t1:g} s")
+        ax_j.plot(z * 1e3, j, "o", ms=3, label=f"3D axis, t = {t3:g} s")
+    ax_p.set(xlabel="Z (mm)", ylabel="p (kPa)", title="pore pressure along the axis")
+    ax_j.set(xlabel="Z (mm)", ylabel="J", title="volume ratio along the axis (3D: element means)")
+    for ax in (ax_p, ax_j):
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7)
+    out.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out / "compare_profiles.png", dpi=150, bbox_inches="tight")
+    plt.close(fig)
+
+    h1, h3 = results.history(d1), results.history(d3)
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for ax, key, scale_of, unit, label in (
+        (axes[0], "top_displacement", lambda v: np.abs(v).max(), 1e6, "u_Z(L) (µm)"),
+        (axes[1], "top_outflow", lambda v: np.nanmax(v), 1e6, "Q_Z(L) (µm/s)"),
+    ):
+        ax.plot(h1["t"], h1[key] * unit, "-", label="1D")
+        ax.plot(h3["t"], h3[key] * unit, "o", ms=3, label="3D")
+        # Compare where both solvers stepped onto the same instant (output
+        # times, load kinks, t_end): interpolating between the 1D solver's
+        # long steps would measure the interpolation, not the solvers.
+        common = [(i, j) for i, t in enumerate(h3["t"]) for j in np.nonzero(np.abs(h1["t"] - t) <= 1e-9 * max(1.0, t))[0] if t > 0]
+        diffs = [abs(h3[key][i] - h1[key][j]) for i, j in common if np.isfinite(h3[key][i])]
+        report[key] = float(max(diffs) / scale_of(h1[key])) if diffs else float("nan")
+        ax.set(xlabel="t (s)", ylabel=label)
+        ax.grid(True, alpha=0.3)
+        ax.legend()
+    fig.savefig(out / "compare_histories.png", dpi=150, bbox_inches="tight")
+    plt.close(fig)
+    return report
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--3d", dest="d3", type=pathlib.Path, required=True, help="3D run folder (result.pvd, history.csv)")
+    p.add_argument("--1d", dest="d1", type=pathlib.Path, required=True, help="1D run folder (profiles.csv, history.csv)")
+    p.add_argument("-o", "--out", type=pathlib.Path, required=True)
+    a = p.parse_args(argv)
+    report = compare(a.d3, a.d1, a.out)
+    width = max(len(k) for k in report)
+    for k, v in report.items():
+        print(f"{k:<{width}}  max difference {100 * v:.2f}%")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

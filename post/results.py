@@ -1,0 +1,68 @@
+"""Readers for biphasic's result folders (the formats the README documents)."""
+from __future__ import annotations
+
+import csv
+import json
+import pathlib
+import xml.etree.ElementTree as ET
+
+import numpy as np
+
+
+def read_csv(path: pathlib.Path) -> dict[str, np.ndarray]:
+    """A CSV file as columns of floats (empty cells become NaN; text columns stay text)."""
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        raise ValueError(f"{path}: no rows")
+    out: dict[str, np.ndarray] = {}
+    for key in rows[0]:
+        values = [r[key] for r in rows]
+        try:
+            out[key] = np.array([float(v) if v != "" else np.nan for v in values])
+        except ValueError:
+            out[key] = np.array(values)
+    return out
+
+
+def history(run_dir: pathlib.Path) -> dict[str, np.ndarray]:
+    return read_csv(pathlib.Path(run_dir) / "history.csv")
+
+
+def profiles(run_dir: pathlib.Path) -> dict[float, dict[str, np.ndarray]]:
+    """profiles.csv split by output time."""
+    cols = read_csv(pathlib.Path(run_dir) / "profiles.csv")
+    out = {}
+    for t in np.unique(cols["t"]):
+        mask = cols["t"] == t
+        out[float(t)] = {k: v[mask] for k, v in cols.items()}
+    return out
+
+
+def summary(run_dir: pathlib.Path) -> dict:
+    return json.loads((pathlib.Path(run_dir) / "summary.json").read_text())
+
+
+def sweep_runs(sweep_dir: pathlib.Path) -> dict[tuple[str, float], pathlib.Path]:
+    """The per-run folders of a sweep, keyed by (law, k0R)."""
+    out = {}
+    for d in sorted((pathlib.Path(sweep_dir) / "runs").iterdir()):
+        law, _, k = d.name.rpartition("_k0r")
+        out[(law, float(k))] = d
+    return out
+
+
+def pvd_entries(pvd: pathlib.Path) -> list[tuple[float, pathlib.Path]]:
+    """(time, .vtu path) of a .pvd collection."""
+    root = ET.parse(pvd).getroot()
+    out = []
+    for ds in root.iter("DataSet"):
+        out.append((float(ds.get("timestep")), pathlib.Path(pvd).parent / ds.get("file")))
+    if not out:
+        raise ValueError(f"{pvd}: no datasets")
+    return out
+
+
+def nearest(entries, t: float):
+    """The entry whose time is closest to t."""
+    return min(entries, key=lambda e: abs(e[0] - t))
