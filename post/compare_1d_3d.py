@@ -33,7 +33,10 @@ def axis_values(vtu: pathlib.Path, length: float, n: int = 101):
     mesh = pv.read(vtu)
     eps = 1e-9 * length
     s = pv.Line((0.0, 0.0, eps), (0.0, 0.0, length - eps), resolution=n - 1).sample(mesh)
-    return np.asarray(s.points[:, 2]), np.asarray(s.point_data["pressure"]), np.asarray(s.point_data["J"])
+    # Points the probe could not place in a cell (on the boundary, within
+    # round-off) come back as zeros: keep the valid ones only.
+    ok = np.asarray(s.point_data["vtkValidPointMask"]).astype(bool)
+    return np.asarray(s.points[ok, 2]), np.asarray(s.point_data["pressure"])[ok], np.asarray(s.point_data["J"])[ok]
 
 
 def compare(d3: pathlib.Path, d1: pathlib.Path, out: pathlib.Path) -> dict:

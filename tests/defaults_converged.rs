@@ -56,6 +56,6 @@ fn default_outflow_peak_is_close_and_tight_rtol_is_closer() {
     println!(
         "Tek, k0R = 1e-13: peak outflow error {default:.1e} at defaults, {tight:.1e} at rtol 1e-4"
     );
-    // Measured 1.7e-2 and 1.2e-3.
+    // Measured 1.7e-2 and 2.3e-3.
     assert!(default < 3e-2 && tight < 5e-3);
 }

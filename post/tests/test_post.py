@@ -1,0 +1,91 @@
+"""The post-processing scripts on small results made by the tests."""
+import pathlib
+import sys
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
+import compare_1d_3d  # noqa: E402
+import figures  # noqa: E402
+import render  # noqa: E402
+import results  # noqa: E402
+
+
+def assert_not_blank(png: pathlib.Path):
+    """An image exists and has content: pixel values vary (a blank or
+    single-colour image has variance 0)."""
+    import matplotlib.image as mpimg
+
+    assert png.exists(), png
+    img = mpimg.imread(png)
+    assert img.ndim == 3 and img.shape[0] > 100 and img.shape[1] > 100, img.shape
+    assert float(np.var(img[..., :3])) > 1e-3, f"{png} looks blank"
+
+
+def test_sweep_figures(sweep_dir, tmp_path):
+    written = figures.main(["--sweep", str(sweep_dir), "-o", str(tmp_path), "--pdf"])
+    assert written == 0
+    for name in ["mean_f_beta_vs_k0r", "outflow_vs_time", "profiles", "bottom_histories"]:
+        assert_not_blank(tmp_path / f"{name}.png")
+        assert (tmp_path / f"{name}.pdf").stat().st_size > 1000
+
+
+def test_depth_figure(depth_dirs, tmp_path):
+    homog, depth = depth_dirs
+    figures.main(["--homogeneous", str(homog), "--depth", str(depth), "-o", str(tmp_path)])
+    assert_not_blank(tmp_path / "depth_dependence.png")
+
+
+def test_sweep_table_has_the_documented_columns(sweep_dir):
+    s = results.read_csv(sweep_dir / "sweep.csv")
+    assert list(s) == ["beta_law", "k0r", "mean_beta", "mean_f", "top_outflow_peak", "j_bottom_end", "psc_bottom_end"]
+    darcy = s["beta_law"] == "darcy"
+    assert np.all(s["mean_f"][darcy] == 1.0) and np.all(np.isnan(s["mean_beta"][darcy]))
+
+
+def test_render_pressure(runs_1d_3d, tmp_path):
+    d3, _ = runs_1d_3d
+    out = render.render(d3 / "result.pvd", "pressure", 10.0, 5.0, tmp_path / "p.png")
+    assert_not_blank(out)
+    out = render.render(d3 / "result.pvd", "f", 20.0, 0.0, tmp_path / "f.png")
+    assert_not_blank(out)
+
+
+def test_compare_reports_small_differences(runs_1d_3d, tmp_path):
+    d3, d1 = runs_1d_3d
+    report = compare_1d_3d.compare(d3, d1, tmp_path)
+    assert_not_blank(tmp_path / "compare_profiles.png")
+    assert_not_blank(tmp_path / "compare_histories.png")
+    print(report)
+    # The coarse mesh reproduces the 1D solution to ~1% (tests/cylinder_vs_1d.rs);
+    # along the axis the element-mean J and the P1 pressure add their own
+    # interpolation error. 5% still fails on a wrong field or axis.
+    for key, value in report.items():
+        assert value < 0.05, f"{key}: {100 * value:.2f}%"
+
+
+def test_every_vtu_reads_in_meshio_and_pyvista(runs_1d_3d):
+    import meshio
+    import pyvista as pv
+
+    d3, _ = runs_1d_3d
+    entries = results.pvd_entries(d3 / "result.pvd")
+    assert [round(t, 6) for t, _ in entries] == [10.0, 20.0]
+    for _, vtu in entries:
+        m = meshio.read(vtu)
+        assert "tetra10" in m.cells_dict
+        assert {"displacement", "pressure"} <= set(m.point_data)
+        assert {"J", "f", "beta", "cauchy_stress", "q", "psc_zZ", "porosity", "k0"} <= set(m.cell_data)
+        g = pv.read(vtu)
+        assert g.n_points == len(m.points)
+        # VTK's quadratic tet has edge (1,3) at local node 8 and (2,3) at 9
+        # (gmsh swaps them): each edge node must sit near its edge's midpoint
+        # (curved edges on the wall move it by far less than an edge length).
+        cells = np.asarray(m.cells_dict["tetra10"]).astype(np.int64)
+        p = m.points
+        for local, (a, b) in {4: (0, 1), 5: (1, 2), 6: (2, 0), 7: (0, 3), 8: (1, 3), 9: (2, 3)}.items():
+            mid = 0.5 * (p[cells[:, a]] + p[cells[:, b]])
+            edge = np.linalg.norm(p[cells[:, a]] - p[cells[:, b]], axis=1)
+            off = np.linalg.norm(p[cells[:, local]] - mid, axis=1) / edge
+            assert off.max() < 0.1, f"VTK node {local} is not on edge {a}-{b}"
