@@ -5,6 +5,7 @@ use crate::confined1d::{self, Setup};
 use crate::error::{Error, Result};
 use crate::io::{self, Figures};
 use crate::material::NamedBeta;
+use crate::report::{Reporter, Verbosity};
 use clap::{Parser, Subcommand};
 use rayon::prelude::*;
 use std::fmt::Write as _;
@@ -24,6 +25,12 @@ use std::path::{Path, PathBuf};
                   Exit codes: 0 success, 1 solver failure, 2 usage error, 3 bad input, 4 file error."
 )]
 pub struct Cli {
+    /// print only errors (the log file in the output folder still gets everything)
+    #[arg(short, long, global = true)]
+    pub quiet: bool,
+    /// print every time step
+    #[arg(short, long, global = true, conflicts_with = "quiet")]
+    pub verbose: bool,
     #[command(subcommand)]
     pub command: Command,
 }
@@ -113,15 +120,30 @@ fn overrides(set: &[String]) -> Result<Vec<(String, String)>> {
 
 /// Run the parsed command; the caller maps errors to exit codes.
 pub fn run(cli: Cli) -> Result<()> {
+    let verbosity = if cli.quiet {
+        Verbosity::Quiet
+    } else if cli.verbose {
+        Verbosity::Verbose
+    } else {
+        Verbosity::Normal
+    };
+    let mut report = Reporter::new(verbosity);
     match cli.command {
-        Command::Run { case, out, set } => run_case(&case, &out, &overrides(&set)?),
+        Command::Run { case, out, set } => run_case(&case, &out, &overrides(&set)?, &mut report),
         Command::Sweep {
             case,
             beta,
             k0r,
             out,
             set,
-        } => sweep(&case, &beta, k0r.as_deref(), &out, &overrides(&set)?),
+        } => sweep(
+            &case,
+            &beta,
+            k0r.as_deref(),
+            &out,
+            &overrides(&set)?,
+            &mut report,
+        ),
         Command::Check { case, set } => check(&case, &overrides(&set)?),
         Command::MeshInfo { mesh } => mesh_info(&mesh),
         Command::Bench3d { mesh, set } => bench_3d(&mesh, &overrides(&set)?),
@@ -143,54 +165,51 @@ fn finish(setup: &Setup, run: &confined1d::Run, out: &Path, case: &case::Case) -
     io::write_run(out, run, &z, setup.t_end, confined1d::steady_j(setup), case)
 }
 
-fn run_case(path: &Path, out: &Path, set: &[(String, String)]) -> Result<()> {
+fn run_case(
+    path: &Path,
+    out: &Path,
+    set: &[(String, String)],
+    report: &mut Reporter,
+) -> Result<()> {
     let loaded = case::load(path, set)?;
     if loaded.case.model.kind == case::ModelKind::ThreeD {
-        let run = crate::run3d::run(&loaded, out, false)?;
-        let s = &run.stats;
-        println!(
-            "  {} steps ({} rejected), {} Newton iterations, {} factorizations; assembly {:.1} s, factorization {:.1} s, solve {:.1} s; wall {:.1} s, peak memory {:.0} MiB",
-            s.steps, s.rejected_steps, s.newton_iterations, s.factorizations, s.assembly_seconds, s.factor_seconds, s.solve_seconds, run.wall_seconds,
-            crate::run3d::peak_memory_mib().unwrap_or(f64::NAN)
-        );
-        println!(
-            "  <f> = {:.4}, <beta> = {}",
-            run.mean_f,
-            run.mean_beta.map_or("-".into(), |b| format!("{b:.4e} 1/m"))
-        );
-        println!(
-            "  wrote {}/{{result.pvd, result_*.vtu, history.csv, summary.json}}",
-            out.display()
-        );
+        let run = crate::run3d::run(&loaded, out, report)?;
         return run.failure.map_or(Ok(()), Err);
     }
     let setup = setup_of(&loaded)?;
     let run = confined1d::run(&setup);
     finish(&setup, &run, out, &loaded.case)?;
     let f = Figures::of(&run);
-    println!(
+    report.line(format!(
         "{}: {} steps ({} rejected), {} Newton iterations, {:.1} ms",
         path.display(),
         run.stats.steps,
         run.stats.rejected_steps,
         run.stats.newton_iterations,
         run.wall_seconds * 1e3
-    );
-    println!(
+    ));
+    for r in &run.history {
+        report.detail(format!(
+            "  t = {:.6e} s: u_top = {:.6e} m, outflow = {:.6e} m/s, J(0) = {:.6}, <f> = {:.5}",
+            r.t, r.top_displacement, r.top_outflow, r.j_bottom, r.mean_f
+        ));
+    }
+    report.line(format!(
         "  <f> = {:.4}, <beta> = {}, peak outflow {:.4e} m/s, J(0, t_end) = {:.4}",
         f.mean_f,
         f.mean_beta.map_or("-".into(), |b| format!("{b:.4e} 1/m")),
         f.top_outflow_peak,
         f.j_bottom_end
-    );
-    println!(
-        "  wrote {}/{{history.csv, profiles.csv, summary.json}}",
-        out.display()
-    );
-    match run.failure {
-        Some(e) => Err(e),
-        None => Ok(()),
+    ));
+    if let Some(e) = &run.failure {
+        report.line(format!("  FAILED: {e}"));
     }
+    report.line(format!(
+        "  wrote {}/{{history.csv, profiles.csv, summary.json, run.log}}",
+        out.display()
+    ));
+    report.write_log(out)?;
+    run.failure.map_or(Ok(()), Err)
 }
 
 /// A sweep's runs: `(law name, k0R)` with the overrides that make them.
@@ -248,6 +267,7 @@ fn sweep(
     k0r: Option<&str>,
     out: &Path,
     set: &[(String, String)],
+    report: &mut Reporter,
 ) -> Result<()> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
     let runs = sweep_runs(beta, k0r)?;
@@ -261,22 +281,31 @@ fn sweep(
             Ok((law.clone(), k.unwrap_or(k0), c, s))
         })
         .collect::<Result<_>>()?;
+    report.start_bar(
+        prepared.len() as u64,
+        "{elapsed_precise} [{bar:30}] {pos}/{len} runs",
+    );
+    let bar = report.bar().cloned();
     let results: Vec<(confined1d::Run, Result<()>)> = prepared
         .par_iter()
         .map(|(law, k, c, s)| {
             let run = confined1d::run(s);
             let dir = out.join("runs").join(format!("{law}_k0r{k:e}"));
             let written = finish(s, &run, &dir, c);
+            if let Some(b) = &bar {
+                b.inc(1);
+            }
             (run, written)
         })
         .collect();
+    report.finish_bar();
     let mut csv = String::from(
         "beta_law,k0r,mean_beta,mean_f,top_outflow_peak,j_bottom_end,psc_bottom_end\n",
     );
-    println!(
+    report.line(format!(
         "{:<16} {:>9} {:>12} {:>8} {:>12} {:>8} {:>12} {:>7}",
         "beta_law", "k0r", "mean_beta", "mean_f", "outflow_peak", "J(0,T)", "Psc(0,T)", "status"
-    );
+    ));
     let mut first_error = None;
     for ((law, k, _, _), (run, written)) in prepared.iter().zip(results) {
         let f = Figures::of(&run);
@@ -291,7 +320,7 @@ fn sweep(
         } else {
             "ok"
         };
-        println!(
+        report.line(format!(
             "{:<16} {:>9.2e} {:>12} {:>8.4} {:>12.4e} {:>8.4} {:>12.4e} {:>7}",
             law,
             k,
@@ -301,18 +330,19 @@ fn sweep(
             f.j_bottom_end,
             f.psc_bottom_end,
             status
-        );
+        ));
         if first_error.is_none() {
             first_error = written.err().or(run.failure);
         }
     }
     io::write_atomic(&out.join("sweep.csv"), csv.as_bytes())?;
-    println!(
+    report.line(format!(
         "wrote {} and {} runs under {}",
         out.join("sweep.csv").display(),
         prepared.len(),
         out.join("runs").display()
-    );
+    ));
+    report.write_log(out)?;
     first_error.map_or(Ok(()), Err)
 }
 
@@ -608,7 +638,7 @@ fn bench_3d(mesh: &Path, set: &[(String, String)]) -> Result<()> {
         let loaded = case::load(case3, &o)?;
         let setup = loaded.case.setup_3d(case3)?;
         let mut pb = crate::physics::Problem3d::new(setup)?;
-        let run = crate::physics::stepping::run(&mut pb, &mut |_, _, _, _| Ok(()));
+        let run = crate::physics::stepping::run(&mut pb, &mut |_, _, _, _| Ok(()), &mut |_, _| {});
         if let Some(e) = run.failure {
             return Err(e);
         }

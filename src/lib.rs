@@ -21,6 +21,7 @@ pub mod load;
 pub mod material;
 pub mod mesh;
 pub mod physics;
+pub mod report;
 pub mod run3d;
 pub mod solver;
 

@@ -6,6 +6,7 @@ use crate::io::{self, vtk};
 use crate::physics::postprocess::CellFields;
 use crate::physics::stepping::{self, Row3d, Run3d};
 use crate::physics::Problem3d;
+use crate::report::Reporter;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -137,26 +138,31 @@ fn write_fields(path: &Path, pb: &Problem3d, x: &[f64], f: &CellFields) -> Resul
     vtk::write_vtu(path, mesh, &point, &cell)
 }
 
-/// Solve a 3D case and write `result.pvd` + `.vtu` files, `history.csv`
-/// and `summary.json` into `out`.
-pub fn run(loaded: &LoadedCase, out: &Path, quiet: bool) -> Result<Run3d> {
+/// Solve a 3D case and write `result.pvd` + `.vtu` files, `history.csv`,
+/// `summary.json` and `run.log` into `out`.
+pub fn run(loaded: &LoadedCase, out: &Path, report: &mut Reporter) -> Result<Run3d> {
     let setup = loaded.case.setup_3d(&loaded.path)?;
     let mut pb = Problem3d::new(setup)?;
-    if !quiet {
-        println!(
-            "{}: {} nodes, {} tetrahedra, {} unknowns ({} free), {} nonzeros",
-            loaded.path.display(),
-            pb.setup.mesh.nodes.len(),
-            pb.setup.mesh.tets.len(),
-            pb.n,
-            pb.n_free,
-            pb.matrix.nnz()
-        );
-    }
+    report.line(format!(
+        "{}: {} nodes, {} tetrahedra, {} unknowns ({} free), {} nonzeros",
+        loaded.path.display(),
+        pb.setup.mesh.nodes.len(),
+        pb.setup.mesh.tets.len(),
+        pb.n,
+        pb.n_free,
+        pb.matrix.nnz()
+    ));
     std::fs::create_dir_all(out).map_err(|e| crate::error::Error::io(out, e))?;
     let mut entries: Vec<(f64, String)> = Vec::new();
     let out_dir = out.to_path_buf();
     let mut index = 0usize;
+    let t_end = pb.setup.controls.t_end;
+    report.start_bar(
+        1000,
+        "{elapsed_precise} [{bar:30}] {msg} (remaining ~{eta})",
+    );
+    // Both hooks report; they are never called at the same time.
+    let report_cell = std::cell::RefCell::new(&mut *report);
     let mut hook = |pb: &Problem3d, t: f64, x: &[f64], f: &CellFields| -> Result<()> {
         let name = format!("result_{index:04}.vtu");
         index += 1;
@@ -164,15 +170,37 @@ pub fn run(loaded: &LoadedCase, out: &Path, quiet: bool) -> Result<Run3d> {
         entries.push((t, name));
         // Rewrite the collection each time, so it is valid if the run stops.
         vtk::write_pvd(&out_dir.join("result.pvd"), &entries)?;
-        if !quiet {
-            println!(
-                "  t = {t:>10.4e} s  wrote {}",
-                out_dir.join(&entries[entries.len() - 1].1).display()
-            );
-        }
+        report_cell.borrow_mut().line(format!(
+            "  t = {t:>10.4e} s  wrote {}",
+            out_dir.join(&entries[entries.len() - 1].1).display()
+        ));
         Ok(())
     };
-    let run = stepping::run(&mut pb, &mut hook);
+    let mut on_step = |row: Option<&Row3d>, stats: &stepping::Stats3d| {
+        let mut r = report_cell.borrow_mut();
+        match row {
+            Some(row) => {
+                if let Some(bar) = r.bar() {
+                    bar.set_position((1000.0 * row.row.t / t_end) as u64);
+                    bar.set_message(format!(
+                        "t = {:.3e} s, dt = {:.2e} s, {} Newton, {} steps ({} rejected)",
+                        row.row.t, row.dt, row.newton, stats.steps, stats.rejected_steps
+                    ));
+                }
+                r.detail(format!(
+                    "step {:>5}: t = {:.6e} s, dt = {:.3e} s, {} Newton iterations, u_top = {:.6e} m, outflow = {:.6e} m/s",
+                    stats.steps, row.row.t, row.dt, row.newton, row.row.top_displacement, row.row.top_outflow
+                ));
+            }
+            None => r.detail(format!(
+                "step rejected ({} so far): retrying smaller",
+                stats.rejected_steps
+            )),
+        }
+    };
+    let run = stepping::run(&mut pb, &mut hook, &mut on_step);
+    drop(hook);
+    report.finish_bar();
     io::write_atomic(
         &out.join("history.csv"),
         history_csv(&pb, &run.history).as_bytes(),
@@ -181,7 +209,7 @@ pub fn run(loaded: &LoadedCase, out: &Path, quiet: bool) -> Result<Run3d> {
     let summary = serde_json::json!({
         "status": if run.failure.is_none() { "completed" } else { "failed" },
         "error": run.failure.as_ref().map(|e| e.to_string()),
-        "t_end": pb.setup.controls.t_end,
+        "t_end": t_end,
         "t_reached": last.as_ref().map_or(0.0, |r| r.t),
         "mean_f": run.mean_f,
         "mean_beta": run.mean_beta,
@@ -212,5 +240,31 @@ pub fn run(loaded: &LoadedCase, out: &Path, quiet: bool) -> Result<Run3d> {
             .expect("json")
             .as_bytes(),
     )?;
+    let s = &run.stats;
+    report.line(format!(
+        "  {} steps ({} rejected), {} Newton iterations, {} factorizations; assembly {:.1} s, factorization {:.1} s, solve {:.1} s; wall {:.1} s, peak memory {:.0} MiB",
+        s.steps,
+        s.rejected_steps,
+        s.newton_iterations,
+        s.factorizations,
+        s.assembly_seconds,
+        s.factor_seconds,
+        s.solve_seconds,
+        run.wall_seconds,
+        peak_memory_mib().unwrap_or(f64::NAN)
+    ));
+    report.line(format!(
+        "  <f> = {:.4}, <beta> = {}",
+        run.mean_f,
+        run.mean_beta.map_or("-".into(), |b| format!("{b:.4e} 1/m"))
+    ));
+    if let Some(e) = &run.failure {
+        report.line(format!("  FAILED: {e}"));
+    }
+    report.line(format!(
+        "  wrote {}/{{result.pvd, result_*.vtu, history.csv, summary.json, run.log}}",
+        out.display()
+    ));
+    report.write_log(out)?;
     Ok(run)
 }

@@ -43,6 +43,10 @@ pub struct Run3d {
     pub wall_seconds: f64,
 }
 
+/// Called after every accepted step with the new row, and after every
+/// rejection with `None`.
+pub type StepHook<'a> = dyn FnMut(Option<&Row3d>, &Stats3d) + 'a;
+
 /// Called at every output time with (problem, t, state, fields).
 pub type OutputHook<'a> =
     dyn FnMut(&Problem3d, f64, &[f64], &CellFields) -> crate::error::Result<()> + 'a;
@@ -73,7 +77,7 @@ fn weighted_error(pb: &Problem3d, e: &[f64], x: &[f64], rtol: f64, atol: f64) ->
     eu.max(ep)
 }
 
-pub fn run(pb: &mut Problem3d, hook: &mut OutputHook) -> Run3d {
+pub fn run(pb: &mut Problem3d, hook: &mut OutputHook, on_step: &mut StepHook) -> Run3d {
     let clock = std::time::Instant::now();
     let c = pb.setup.controls.clone();
     let probes = Probes::new(pb);
@@ -203,6 +207,7 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook) -> Run3d {
                     let err = factor * weighted_error(pb, &e, &xt, c.rtol, c.atol);
                     if err > 1.0 {
                         stats.rejected_steps += 1;
+                        on_step(None, &stats);
                         h = hs * (0.9 * err.powf(-1.0 / 3.0)).clamp(0.2, 0.9);
                         if h < h_min {
                             failure = Some(Error::NoConvergence {
@@ -242,6 +247,7 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook) -> Run3d {
                         dt: hs,
                         newton: its,
                     });
+                    on_step(history.last(), &stats);
                     if hit && is_output(t_new) {
                         if let Err(e) = hook(pb, t_new, &xt, &fields) {
                             failure = Some(e);
@@ -262,6 +268,7 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook) -> Run3d {
                 }
                 Err(fail) => {
                     stats.rejected_steps += 1;
+                    on_step(None, &stats);
                     h = hs * 0.25;
                     if h < h_min {
                         failure = Some(match fail {

@@ -112,7 +112,7 @@ pub fn cylinder_setup(overrides: &[(&str, &str)]) -> biphasic::physics::Setup3d 
 /// Run a 3D setup without writing files.
 pub fn run_3d(setup: biphasic::physics::Setup3d) -> biphasic::physics::stepping::Run3d {
     let mut pb = biphasic::physics::Problem3d::new(setup).unwrap();
-    let run = biphasic::physics::stepping::run(&mut pb, &mut |_, _, _, _| Ok(()));
+    let run = biphasic::physics::stepping::run(&mut pb, &mut |_, _, _, _| Ok(()), &mut |_, _| {});
     if let Some(e) = &run.failure {
         panic!("3D run failed: {e}");
     }
