@@ -35,7 +35,7 @@ UNITS = {
 }
 
 
-def render(pvd: pathlib.Path, field: str, time: float, warp: float, out: pathlib.Path, size=(900, 700)) -> pathlib.Path:
+def render(pvd: pathlib.Path, field: str, time: float, warp: float, out: pathlib.Path, size=(900, 700), clip: bool = True) -> pathlib.Path:
     t, vtu = results.nearest(results.pvd_entries(pvd), time)
     mesh = pv.read(vtu)
     if field not in mesh.point_data and field not in mesh.cell_data:
@@ -52,8 +52,12 @@ def render(pvd: pathlib.Path, field: str, time: float, warp: float, out: pathlib
     else:
         mesh.cell_data[name] = values
     shown = mesh.warp_by_vector("displacement", factor=warp) if warp else mesh
+    if clip:
+        # Cut away the half y > 0 to show the field inside the sample.
+        shown = shown.clip(normal="y", origin=shown.center, invert=True)
     plotter = pv.Plotter(off_screen=True, window_size=list(size))
-    plotter.add_mesh(shown, scalars=name, cmap="viridis", show_edges=False, scalar_bar_args={"title": UNITS.get(field, field), "vertical": True, "fmt": "%.3g"})
+    bar = {"title": UNITS.get(field, field), "vertical": True, "fmt": "%.3g", "position_x": 0.8, "position_y": 0.15, "width": 0.06, "height": 0.7}
+    plotter.add_mesh(shown, scalars=name, cmap="viridis", show_edges=False, scalar_bar_args=bar)
     plotter.add_mesh(mesh.extract_feature_edges(), color="grey", opacity=0.3)
     plotter.add_text(f"{field} at t = {t:g} s, displacement ×{warp:g}", font_size=10)
     plotter.view_isometric()
@@ -69,9 +73,10 @@ def main(argv=None) -> int:
     p.add_argument("--field", default="pressure", choices=sorted(UNITS))
     p.add_argument("--time", type=float, default=float("inf"), help="output time (s); the nearest is used (default: the last)")
     p.add_argument("--warp", type=float, default=1.0, help="displacement magnification (0: undeformed)")
+    p.add_argument("--no-clip", action="store_true", help="show the whole sample instead of cutting away half")
     p.add_argument("-o", "--out", type=pathlib.Path, required=True)
     a = p.parse_args(argv)
-    print(render(a.pvd, a.field, a.time, a.warp, a.out))
+    print(render(a.pvd, a.field, a.time, a.warp, a.out, clip=not a.no_clip))
     return 0
 
 
