@@ -5,6 +5,7 @@ use super::grid::graded_nodes;
 use crate::error::Error;
 use crate::load::LoadCurve;
 use crate::material::Mixture;
+use crate::solver::schedule::{is_output, stop_times, time_means};
 use crate::solver::{integrate, Options, Stats, StepFailure};
 use serde::{Deserialize, Serialize};
 
@@ -112,28 +113,8 @@ pub fn run(setup: &Setup) -> Run {
     let model = ColumnModel::new(setup.mixture.clone(), setup.load.clone(), setup.scheme, z);
     let t_end = setup.t_end;
 
-    let mut stops: Vec<f64> = setup
-        .load
-        .breakpoints()
-        .into_iter()
-        .filter(|&t| t > 0.0 && t < t_end)
-        .collect();
-    stops.extend(
-        setup
-            .output_times
-            .iter()
-            .copied()
-            .filter(|&t| t > 0.0 && t <= t_end),
-    );
-    stops.push(t_end);
-    stops.sort_by(f64::total_cmp);
-    stops.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * t_end);
-    let is_output = |t: f64| {
-        setup
-            .output_times
-            .iter()
-            .any(|&o| (o - t).abs() <= 1e-12 * t_end)
-    };
+    let stops = stop_times(&setup.load.breakpoints(), &setup.output_times, t_end);
+    let is_output = |t: f64| is_output(&setup.output_times, t, t_end);
 
     let options = Options {
         rtol: setup.rtol,
@@ -233,21 +214,12 @@ pub fn run(setup: &Setup) -> Run {
         (Ok(()), None) => None,
     };
     let darcy = matches!(setup.mixture.flow, crate::material::FlowLaw::Darcy);
-    let span = if t_reached > 0.0 { t_reached } else { 1.0 };
+    let (mean_f, mean_beta) = time_means(darcy, t_reached, integral_f, integral_beta);
     Run {
         history,
         profiles,
-        // Darcy is f ≡ 1 by definition; report it exactly, not with quadrature round-off.
-        mean_f: if darcy || t_reached == 0.0 {
-            1.0
-        } else {
-            integral_f / span
-        },
-        mean_beta: if darcy {
-            None
-        } else {
-            Some(integral_beta / span)
-        },
+        mean_f,
+        mean_beta,
         stats,
         wall_seconds: clock.elapsed().as_secs_f64(),
         failure,

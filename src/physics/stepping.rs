@@ -13,6 +13,7 @@ use super::postprocess::{cell_fields, CellFields, Probes};
 use super::problem::{Problem3d, SolveFailure};
 use crate::confined1d::HistoryRow;
 use crate::error::Error;
+use crate::solver::schedule::{is_output, step_toward, stop_times, time_means};
 
 /// One row of the 3D history: the 1D columns plus the reactions.
 #[derive(Clone, Debug)]
@@ -82,27 +83,8 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook, on_step: &mut StepHook) ->
     let c = pb.setup.controls.clone();
     let probes = Probes::new(pb);
     let t_end = c.t_end;
-    let mut stops: Vec<f64> = pb
-        .setup
-        .load
-        .breakpoints()
-        .into_iter()
-        .filter(|&t| t > 0.0 && t < t_end)
-        .collect();
-    stops.extend(
-        c.output_times
-            .iter()
-            .copied()
-            .filter(|&t| t > 0.0 && t <= t_end),
-    );
-    stops.push(t_end);
-    stops.sort_by(f64::total_cmp);
-    stops.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * t_end);
-    let is_output = |t: f64| {
-        c.output_times
-            .iter()
-            .any(|&o| (o - t).abs() <= 1e-12 * t_end)
-    };
+    let stops = stop_times(&pb.setup.load.breakpoints(), &c.output_times, t_end);
+    let is_output = |t: f64| is_output(&c.output_times, t, t_end);
 
     let n = pb.n;
     let mut x = vec![0.0; n];
@@ -141,15 +123,7 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook, on_step: &mut StepHook) ->
     let mut t = 0.0;
     for &stop in &stops {
         while t < stop && failure.is_none() {
-            let remaining = stop - t;
-            let hit = h >= remaining * (1.0 - 1e-9);
-            let hs = if hit {
-                remaining
-            } else if h > 0.5 * remaining {
-                0.5 * remaining
-            } else {
-                h
-            };
+            let (hs, hit) = step_toward(t, stop, h);
             let t_new = if hit { stop } else { t + hs };
             let (x_n, x_nm1) = (
                 &states[states.len() - 1].1,
@@ -300,20 +274,11 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook, on_step: &mut StepHook) ->
     stats.solve_seconds = pb.lu.stats.solve_seconds;
     stats.assembly_seconds = pb.assembly_seconds;
     let darcy = matches!(pb.setup.mixture.flow, crate::material::FlowLaw::Darcy);
+    let (mean_f, mean_beta) = time_means(darcy, t_reached, int_f, int_b);
     Run3d {
         history,
-        mean_f: if darcy || t_reached == 0.0 {
-            1.0
-        } else {
-            int_f / t_reached
-        },
-        mean_beta: if darcy {
-            None
-        } else if t_reached > 0.0 {
-            Some(int_b / t_reached)
-        } else {
-            Some(last_b)
-        },
+        mean_f,
+        mean_beta,
         stats,
         failure,
         wall_seconds: clock.elapsed().as_secs_f64(),

@@ -173,16 +173,7 @@ pub fn integrate<P: StiffProblem>(
                 problem.rhs(t, &y, &mut k[0]).map_err(|e| (t, h, e))?;
                 fsal_valid = true;
             }
-            // Land exactly on the stop, without leaving a sliver for later.
-            let remaining = stop - t;
-            let hit = h >= remaining * (1.0 - 1e-12);
-            let h_step = if hit {
-                remaining
-            } else if h > 0.5 * remaining {
-                0.5 * remaining
-            } else {
-                h
-            };
+            let (h_step, hit) = super::schedule::step_toward(t, stop, h);
 
             match attempt(
                 problem,
