@@ -247,3 +247,73 @@ pub fn cell_fields(pb: &Problem3d, x: &[f64]) -> CellFields {
     out.mean_beta = if any_beta { Some(sb / vol) } else { None };
     out
 }
+
+/// The state at one reference point: u (m), p (Pa), J, Psc_zZ (Pa).
+#[derive(Clone, Copy, Debug)]
+pub struct PointValues {
+    pub u: Vector3<f64>,
+    pub p: f64,
+    pub J: f64,
+    pub psc_zz: f64,
+}
+
+/// Evaluate the state `x` at reference position `point`: find the element
+/// that contains it (bounding box, then Newton on X(ξ) = point for the
+/// isoparametric map), interpolate u (P2) and p (P1), and take F there.
+/// `None` if no element contains the point.
+pub fn point_values(pb: &Problem3d, x: &[f64], point: &Vector3<f64>) -> Option<PointValues> {
+    let mesh = &pb.setup.mesh;
+    for (e, t) in mesh.tets.iter().enumerate() {
+        let xs: Vec<Vector3<f64>> = t.iter().map(|&i| mesh.nodes[i]).collect();
+        let (lo, hi) = xs.iter().fold(
+            (
+                Vector3::repeat(f64::INFINITY),
+                Vector3::repeat(f64::NEG_INFINITY),
+            ),
+            |(l, h), v| (l.inf(v), h.sup(v)),
+        );
+        let pad = (hi - lo).norm() * 1e-9;
+        if (0..3).any(|k| point[k] < lo[k] - pad || point[k] > hi[k] + pad) {
+            continue;
+        }
+        let mut xi = Vector3::repeat(0.25);
+        let mut found = false;
+        for _ in 0..20 {
+            let (n, d) = crate::fe::basis::p2(&xi);
+            let mut pos = Vector3::zeros();
+            let mut jac = nalgebra::Matrix3::zeros();
+            for a in 0..10 {
+                pos += xs[a] * n[a];
+                jac += xs[a] * d[a].transpose();
+            }
+            let Some(inv) = jac.try_inverse() else { break };
+            let dxi = inv * (point - pos);
+            xi += dxi;
+            if dxi.norm() < 1e-13 {
+                found = true;
+                break;
+            }
+        }
+        let l = [1.0 - xi.x - xi.y - xi.z, xi.x, xi.y, xi.z];
+        if !found || l.iter().any(|&v| v < -1e-9) {
+            continue;
+        }
+        let (_, _, n, g) = gradients_at(&xs, &xi)?;
+        let u: [Vector3<f64>; 10] =
+            std::array::from_fn(|a| Vector3::new(x[3 * t[a]], x[3 * t[a] + 1], x[3 * t[a] + 2]));
+        let F = deformation_gradient(&u, &g);
+        let p: f64 = (0..4)
+            .map(|b| l[b] * x[pb.n_u + pb.vertex_of[t[b]].expect("corner")])
+            .sum();
+        let k = crate::material::kinematics::Kinematics::new(F)?;
+        let S = pb.setup.mixture.solid.evaluate(&k).S;
+        let _ = e;
+        return Some(PointValues {
+            u: (0..10).fold(Vector3::zeros(), |s, a| s + u[a] * n[a]),
+            p,
+            J: k.J,
+            psc_zz: (F * S)[(2, 2)],
+        });
+    }
+    None
+}
