@@ -7,8 +7,13 @@ use biphasic::physics::Problem3d;
 
 #[test]
 fn quadratic_convergence_on_forchheimer() {
-    // Full Newton: the default (modified) keeps old factorizations on purpose.
-    let mut pb = Problem3d::new(common::cylinder_setup(&[("solver.newton", "full")])).unwrap();
+    // Full Newton on the consistent tangent (LU): the defaults, modified
+    // Newton on a symmetric approximation (LDLᵀ), converge linearly on purpose.
+    let mut pb = Problem3d::new(common::cylinder_setup(&[
+        ("solver.newton", "full"),
+        ("solver.linear", "lu"),
+    ]))
+    .unwrap();
     // One backward-Euler step of 5 s from rest, half-way up the ramp:
     // a strongly nonlinear step (f ≈ 0.8 at the top).
     let x0 = vec![0.0; pb.n];

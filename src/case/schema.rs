@@ -316,4 +316,7 @@ pub struct SolverInput {
     /// "full" (refactor every iteration) or "modified" (reuse the factorization)
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub newton: Option<crate::physics::problem::NewtonKind>,
+    /// "lu" (the consistent tangent) or "ldlt" (a symmetric approximation: quasi-Newton)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub linear: Option<crate::solver::sparse::LinearKind>,
 }

@@ -107,7 +107,21 @@ pub fn point_state(
     })
 }
 
-/// `(R_e, K_e)` of one element; `K_e` only when `tangent` is true.
+/// Which tangent the kernel returns.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Tangent {
+    /// residual only
+    None,
+    /// the consistent tangent (all four blocks)
+    Consistent,
+    /// a symmetric approximation for LDLᵀ: without ∂(fKH)/∂F in the p–u
+    /// block (then K_pu = −K_upᵀ exactly), K_pp symmetrised (it is
+    /// asymmetric only for k1 ≠ 0), and the p rows negated, which makes the
+    /// matrix quasi-definite [[K_uu, K_up], [K_upᵀ, −K_pp]]
+    Symmetric,
+}
+
+/// `(R_e, K_e)` of one element; `K_e` unless `tangent` is `Tangent::None`.
 /// `Err((qp, J))` when a quadrature point is compacted or inverted.
 #[allow(clippy::too_many_arguments)]
 pub fn kernel(
@@ -118,14 +132,15 @@ pub fn kernel(
     u_n: &[Vector3<f64>; 10],
     u_nm1: &[Vector3<f64>; 10],
     history: &History,
-    tangent: bool,
+    tangent: Tangent,
 ) -> Result<(LocalVector, Option<Box<LocalMatrix>>), (usize, f64)> {
     let mut r = LocalVector::zeros();
-    let mut k = if tangent {
+    let mut k = if tangent != Tangent::None {
         Some(Box::new(LocalMatrix::zeros()))
     } else {
         None
     };
+    let symmetric = tangent == Tangent::Symmetric;
     let dt = history.dt_eff;
     for (q, g) in geometry.points.iter().enumerate() {
         let F = deformation_gradient(u, &g.grad_u);
@@ -176,8 +191,10 @@ pub fn kernel(
                 // p rows: ψ δJ − Δt Grad ψ · (∂Q/∂F : δF), δJ = J F⁻ᵀ:δF
                 let dJ = J * trace;
                 let mut dQ = Vector3::zeros();
-                for I in 0..3 {
-                    dQ[I] = s.flux.dQ_dF[I].row(kk).transpose().dot(&g.grad_u[c]);
+                if !symmetric {
+                    for I in 0..3 {
+                        dQ[I] = s.flux.dQ_dF[I].row(kk).transpose().dot(&g.grad_u[c]);
+                    }
                 }
                 for b in 0..4 {
                     k[(30 + b, col)] += dv * (g.n_p[b] * dJ - dt * g.grad_p[b].dot(&dQ));
@@ -197,6 +214,20 @@ pub fn kernel(
             let dQ = s.flux.dQ_dH * g.grad_p[d];
             for b in 0..4 {
                 k[(30 + b, 30 + d)] -= dv * dt * g.grad_p[b].dot(&dQ);
+            }
+        }
+    }
+    if let (true, Some(k)) = (symmetric, k.as_deref_mut()) {
+        for b in 0..4 {
+            for d in b + 1..4 {
+                let m = 0.5 * (k[(30 + b, 30 + d)] + k[(30 + d, 30 + b)]);
+                k[(30 + b, 30 + d)] = m;
+                k[(30 + d, 30 + b)] = m;
+            }
+        }
+        for b in 0..4 {
+            for col in 0..LOCAL_DOFS {
+                k[(30 + b, col)] = -k[(30 + b, col)];
             }
         }
     }
@@ -260,7 +291,8 @@ mod tests {
             ("darcy k1", paper_mixture(FlowLaw::Darcy, 4e-14)),
         ] {
             let hist = History::bdf2(0.5, 0.8);
-            let (_, k) = kernel(&m, &geometry, &u, &p, &un, &un, &hist, true).unwrap();
+            let (_, k) =
+                kernel(&m, &geometry, &u, &p, &un, &un, &hist, Tangent::Consistent).unwrap();
             let k = k.unwrap();
             let residual = |du: usize, e: f64| {
                 let (mut uu, mut pp) = (u, p);
@@ -269,7 +301,7 @@ mod tests {
                 } else {
                     pp[du - 30] += e;
                 }
-                kernel(&m, &geometry, &uu, &pp, &un, &un, &hist, false)
+                kernel(&m, &geometry, &uu, &pp, &un, &un, &hist, Tangent::None)
                     .unwrap()
                     .0
             };
@@ -301,6 +333,34 @@ mod tests {
     }
 
     #[test]
+    fn symmetric_tangent_is_symmetric_and_differs_only_in_the_dropped_terms() {
+        let geometry = ElementGeometry::new(&element()).unwrap();
+        let (u, p, un) = state();
+        let hist = History::bdf2(0.5, 0.8);
+        for m in [paper_mixture(tek(), 0.0), paper_mixture(tek(), 4e-14)] {
+            let ks = kernel(&m, &geometry, &u, &p, &un, &un, &hist, Tangent::Symmetric)
+                .unwrap()
+                .1
+                .unwrap();
+            let kc = kernel(&m, &geometry, &u, &p, &un, &un, &hist, Tangent::Consistent)
+                .unwrap()
+                .1
+                .unwrap();
+            let scale = ks.norm();
+            assert!(
+                (*ks - ks.transpose()).norm() < 1e-12 * scale,
+                "not symmetric"
+            );
+            // The u rows are the consistent ones.
+            for r in 0..30 {
+                for c in 0..LOCAL_DOFS {
+                    assert_eq!(ks[(r, c)], kc[(r, c)]);
+                }
+            }
+        }
+    }
+
+    #[test]
     fn stress_free_state_has_zero_residual() {
         let geometry = ElementGeometry::new(&element()).unwrap();
         let z = [Vector3::zeros(); 10];
@@ -312,7 +372,7 @@ mod tests {
             &z,
             &z,
             &History::backward_euler(1.0),
-            false,
+            Tangent::None,
         )
         .unwrap();
         assert!(r.norm() < 1e-18, "{}", r.norm());
@@ -334,7 +394,7 @@ mod tests {
             &z,
             &z,
             &History::backward_euler(1.0),
-            false,
+            Tangent::None,
         )
         .unwrap_err();
         assert!((e.1 - 0.15).abs() < 1e-9, "{e:?}");

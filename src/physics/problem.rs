@@ -9,7 +9,7 @@
 //! consistent boundary flux), and at prescribed u it is the reaction.
 #![allow(non_snake_case)]
 
-use super::element::{kernel, History, LocalMatrix, LOCAL_DOFS};
+use super::element::{kernel, History, LocalMatrix, Tangent, LOCAL_DOFS};
 use crate::error::{Error, Result};
 use crate::fe::basis::tri_p2;
 use crate::fe::quadrature::tri_degree4;
@@ -17,6 +17,7 @@ use crate::fe::ElementGeometry;
 use crate::load::LoadCurve;
 use crate::material::Mixture;
 use crate::mesh::Mesh;
+use crate::solver::sparse::LinearKind;
 use crate::solver::sparse::{ScaledLu, SparseMatrix};
 use nalgebra::{Matrix3x2, Vector3};
 use rayon::prelude::*;
@@ -51,6 +52,8 @@ pub struct Controls {
     pub dt_max: f64,
     pub max_newton: usize,
     pub newton: NewtonKind,
+    /// LU of the consistent tangent, or LDLᵀ of a symmetric approximation
+    pub linear: LinearKind,
     pub output_times: Vec<f64>,
 }
 
@@ -339,6 +342,13 @@ impl Problem3d {
         let volume: f64 = geometry.iter().map(|g| g.volume()).sum();
         let length_scale = volume.cbrt();
         let hm = setup.mixture.solid.hm();
+        let mut lu = ScaledLu::default();
+        lu.kind = Some(setup.controls.linear);
+        // Expected pivot signs of the quasi-definite matrix: + for u, − for p.
+        lu.signs = (0..n)
+            .filter(|&i| fixed[i].is_none())
+            .map(|i| if i < n_u { 1 } else { -1 })
+            .collect();
         Ok(Self {
             scale_u: hm * length_scale * length_scale,
             scale_p: volume,
@@ -357,7 +367,7 @@ impl Problem3d {
             matrix,
             traction_unit,
             flux_load,
-            lu: ScaledLu::default(),
+            lu,
             assembly_seconds: 0.0,
             newton_log: Vec::new(),
             factor_dt: None,
@@ -380,6 +390,11 @@ impl Problem3d {
         tangent: bool,
     ) -> std::result::Result<Vec<f64>, SolveFailure> {
         let clock = std::time::Instant::now();
+        let kind = match (tangent, self.setup.controls.linear) {
+            (false, _) => Tangent::None,
+            (true, LinearKind::Lu) => Tangent::Consistent,
+            (true, LinearKind::Ldlt) => Tangent::Symmetric,
+        };
         let mesh = &self.setup.mesh;
         let mixture = &self.setup.mixture;
         let mut r = vec![0.0; self.n];
@@ -409,7 +424,7 @@ impl Problem3d {
                         &un,
                         &unm1,
                         history,
-                        tangent,
+                        kind,
                     )
                     .map_err(|(qp, j)| SolveFailure::Compaction {
                         element: mesh.tet_ids[e],
@@ -509,9 +524,15 @@ impl Problem3d {
                     .map_err(|e| SolveFailure::Linear(e.to_string()))?;
                 self.factor_dt = Some(history.dt_eff);
             }
+            // The symmetric tangent has its p rows negated: so is their right-hand side.
+            let p_sign = if self.setup.controls.linear == LinearKind::Ldlt {
+                -1.0
+            } else {
+                1.0
+            };
             let rhs: Vec<f64> = (0..self.n)
                 .filter(|&i| self.fixed[i].is_none())
-                .map(|i| -r[i])
+                .map(|i| if i < self.n_u { -r[i] } else { -p_sign * r[i] })
                 .collect();
             let dx = self
                 .lu

@@ -11,9 +11,26 @@
 //! never a silent answer.
 
 use crate::error::{Error, Result};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
 use faer::linalg::solvers::Solve;
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, LdltRef, SymbolicCholesky, SymmetricOrdering,
+};
 use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
+use faer::{Conj, Par, Side};
+
+/// Which factorization the Newton solver uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LinearKind {
+    /// sparse LU (COLAMD, partial pivoting) of the consistent tangent
+    Lu,
+    /// sparse LDLᵀ (AMD, no pivoting) of a symmetric, quasi-definite
+    /// approximation of the tangent: a quasi-Newton method
+    Ldlt,
+}
 
 /// A square CSC pattern with values.
 pub struct SparseMatrix {
@@ -94,6 +111,13 @@ pub struct LinearStats {
 pub struct ScaledLu {
     symbolic: Option<SymbolicLu<usize>>,
     lu: Option<Lu<usize, f64>>,
+    /// LDLᵀ: the symbolic factor and its values
+    cholesky: Option<SymbolicCholesky<usize>>,
+    l_values: Vec<f64>,
+    /// LDLᵀ: the expected sign of each pivot (+1 for u, −1 for p)
+    pub signs: Vec<i8>,
+    /// the factorization to use (LU if unset)
+    pub kind: Option<LinearKind>,
     scale: Vec<f64>,
     scaled: Vec<f64>,
     pub stats: LinearStats,
@@ -104,6 +128,10 @@ impl Default for ScaledLu {
         Self {
             symbolic: None,
             lu: None,
+            cholesky: None,
+            l_values: Vec::new(),
+            signs: Vec::new(),
+            kind: None,
             scale: Vec::new(),
             scaled: Vec::new(),
             stats: LinearStats::default(),
@@ -138,14 +166,59 @@ impl ScaledLu {
             ));
         }
         let mat = SparseColMatRef::new(a.symbolic.as_ref(), &self.scaled);
-        if self.symbolic.is_none() {
-            self.symbolic = Some(
-                SymbolicLu::try_new(a.symbolic.as_ref())
-                    .map_err(|e| Error::LinearSolve(format!("symbolic LU: {e:?}")))?,
-            );
+        match self.kind.unwrap_or(LinearKind::Lu) {
+            LinearKind::Lu => {
+                if self.symbolic.is_none() {
+                    self.symbolic = Some(
+                        SymbolicLu::try_new(a.symbolic.as_ref())
+                            .map_err(|e| Error::LinearSolve(format!("symbolic LU: {e:?}")))?,
+                    );
+                }
+                let symbolic = self.symbolic.clone().expect("set above");
+                self.lu = Some(Lu::try_new_with_symbolic(symbolic, mat).map_err(|e| Error::LinearSolve(format!("numeric LU: {e:?} (singular tangent: check that the boundary conditions fix rigid motions)")))?);
+            }
+            LinearKind::Ldlt => {
+                if self.cholesky.is_none() {
+                    let sym = factorize_symbolic_cholesky(
+                        a.symbolic.as_ref(),
+                        Side::Upper,
+                        SymmetricOrdering::Amd,
+                        Default::default(),
+                    )
+                    .map_err(|e| Error::LinearSolve(format!("symbolic LDLᵀ: {e:?}")))?;
+                    self.l_values = vec![0.0; sym.len_val()];
+                    self.cholesky = Some(sym);
+                }
+                let sym = self.cholesky.as_ref().expect("set above");
+                let par = faer::get_global_parallelism();
+                let mut buf = MemBuffer::try_new(
+                    sym.factorize_numeric_ldlt_scratch::<f64>(par, Default::default()),
+                )
+                .map_err(|_| Error::LinearSolve("out of memory for LDLᵀ".into()))?;
+                // Quasi-definite: pivots keep the signs of the diagonal
+                // (+ for u, − for p); a pivot that loses its sign is
+                // regularised and the refinement in `solve` corrects it.
+                let reg = LdltRegularization {
+                    dynamic_regularization_signs: if self.signs.is_empty() {
+                        None
+                    } else {
+                        Some(&self.signs)
+                    },
+                    dynamic_regularization_delta: 1e-12,
+                    dynamic_regularization_epsilon: 1e-14,
+                };
+                sym.factorize_numeric_ldlt(
+                    &mut self.l_values,
+                    mat,
+                    Side::Upper,
+                    reg,
+                    par,
+                    MemStack::new(&mut buf),
+                    Default::default(),
+                )
+                .map_err(|e| Error::LinearSolve(format!("numeric LDLᵀ: {e:?}")))?;
+            }
         }
-        let symbolic = self.symbolic.clone().expect("set above");
-        self.lu = Some(Lu::try_new_with_symbolic(symbolic, mat).map_err(|e| Error::LinearSolve(format!("numeric LU: {e:?} (singular tangent: check that the boundary conditions fix rigid motions)")))?);
         self.stats.factorizations += 1;
         self.stats.factor_seconds += clock.elapsed().as_secs_f64();
         Ok(())
@@ -154,8 +227,23 @@ impl ScaledLu {
     fn raw_solve(&self, b: &[f64]) -> Vec<f64> {
         let n = b.len();
         let mut y: Vec<f64> = b.iter().zip(&self.scale).map(|(v, s)| v * s).collect();
-        let lu = self.lu.as_ref().expect("factor before solve");
-        lu.solve_in_place(faer::MatMut::from_column_major_slice_mut(&mut y, n, 1));
+        match self.kind.unwrap_or(LinearKind::Lu) {
+            LinearKind::Lu => {
+                let lu = self.lu.as_ref().expect("factor before solve");
+                lu.solve_in_place(faer::MatMut::from_column_major_slice_mut(&mut y, n, 1));
+            }
+            LinearKind::Ldlt => {
+                let sym = self.cholesky.as_ref().expect("factor before solve");
+                let par = Par::Seq;
+                let mut buf = MemBuffer::new(sym.solve_in_place_scratch::<f64>(1, par));
+                LdltRef::new(sym, &self.l_values).solve_in_place_with_conj(
+                    Conj::No,
+                    faer::MatMut::from_column_major_slice_mut(&mut y, n, 1),
+                    par,
+                    MemStack::new(&mut buf),
+                );
+            }
+        }
         y.iter().zip(&self.scale).map(|(v, s)| v * s).collect()
     }
 
