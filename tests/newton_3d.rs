@@ -18,7 +18,7 @@ fn quadratic_convergence_on_forchheimer() {
     // a strongly nonlinear step (f ≈ 0.8 at the top).
     let x0 = vec![0.0; pb.n];
     let mut x = x0.clone();
-    pb.apply_prescribed(&mut x);
+    pb.apply_prescribed(&mut x, 5.0);
     pb.newton(&mut x, &x0, &x0, &History::backward_euler(5.0), 5.0)
         .unwrap();
     let r: Vec<f64> = pb.newton_log.iter().map(|(u, p)| u.max(*p)).collect();

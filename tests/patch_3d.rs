@@ -56,10 +56,12 @@ fn distorted_setup() -> Setup3d {
                     group: g,
                     components: [true; 3],
                     value: [0.0; 3],
+                    curve: None,
                 },
                 Boundary::Pressure {
                     group: g,
                     value: 0.0,
+                    curve: None,
                 },
             ]
         })

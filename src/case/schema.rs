@@ -22,6 +22,9 @@ pub struct Case {
     /// 3D only: boundary conditions by physical-group name
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub boundary: Vec<BoundaryInput>,
+    /// 3D only: named curves for boundary values, `[curves.NAME]`
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub curves: std::collections::BTreeMap<String, CurveInput>,
     /// 3D only: Newton and step controls
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub solver: Option<SolverInput>,
@@ -282,6 +285,23 @@ pub enum BoundaryKind {
     Traction,
     /// outward normal fluid flux Q·N = value (m/s)
     NormalFlux,
+    /// a pressure on the current surface (Pa): `value`, or −T̄(t) from [load]
+    FollowerPressure,
+    /// zero displacement normal to a planar, axis-aligned group
+    NormalDisplacement,
+}
+
+/// A named curve: a dimensionless factor of time.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct CurveInput {
+    pub kind: LoadKind,
+    /// ramp-hold: time to reach 1 (s)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub t_ramp: Option<f64>,
+    /// table: `[[t (s), factor], …]` from t = 0, held after the last point
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub points: Option<Vec<[f64; 2]>>,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -299,6 +319,9 @@ pub struct BoundaryInput {
     /// traction: unit direction of T̄ (default [0, 0, 1]: T̄ < 0 pushes along −z)
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub direction: Option<[f64; 3]>,
+    /// a `[curves.NAME]` that scales `value` in time
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub curve: Option<String>,
 }
 
 #[derive(Clone, Debug, Default, Deserialize, Serialize)]

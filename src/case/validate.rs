@@ -8,7 +8,7 @@ use crate::error::Result;
 use crate::load::LoadCurve;
 use crate::material::conductivity::Axis;
 use crate::material::{BetaLaw, Conductivity, FlowLaw, HolmesMow, K0Profile, Mixture, NamedBeta};
-use crate::physics::problem::{Boundary, Controls, NewtonKind, Setup3d};
+use crate::physics::problem::{Boundary, Controls, Magnitude, NewtonKind, Setup3d};
 
 /// Chosen by `bench-3d` (see the README).
 pub const DEFAULT_NEWTON: NewtonKind = NewtonKind::Modified;
@@ -491,6 +491,13 @@ impl Case {
                 "no boundary conditions: give [[boundary]] entries (see the README)",
             );
         }
+        // Named curves: dimensionless factors for boundary values.
+        let mut curve_names: Vec<String> = Vec::new();
+        let mut curves = Vec::new();
+        for (name, input) in &self.curves {
+            curves.push(self.curve_of(c, &format!("curves.{name}"), input)?);
+            curve_names.push(name.clone());
+        }
         let mut boundaries = Vec::new();
         for (i, b) in self.boundary.iter().enumerate() {
             let key = |k: &str| format!("boundary[{i}].{k}");
@@ -525,7 +532,53 @@ impl Case {
                     Ok(())
                 }
             };
+            let curve = match &b.curve {
+                None => None,
+                Some(name) => match curve_names.iter().position(|n| n == name) {
+                    Some(i) => Some(i),
+                    None => return c.fail(
+                        &key("curve"),
+                        format!(
+                            "{name:?} is not defined; define it as [curves.{name}] (there are: {})",
+                            if curve_names.is_empty() {
+                                "none".to_string()
+                            } else {
+                                curve_names.join(", ")
+                            }
+                        ),
+                    ),
+                },
+            };
+            // A traction or follower pressure without a value follows [load];
+            // with a value, that value (times its curve, if any).
+            let magnitude = |c: &Checker| -> Result<Magnitude> {
+                match (&b.value, curve) {
+                    (None, None) => Ok(Magnitude::Load),
+                    (None, Some(_)) => c.fail(&key("value"), "missing: a curve scales a value"),
+                    (Some(_), _) => Ok(Magnitude::Value {
+                        value: scalar(None)?,
+                        curve,
+                    }),
+                }
+            };
             boundaries.push(match b.kind {
+                BoundaryKind::NormalDisplacement => {
+                    forbid("components", b.components.is_some())?;
+                    forbid("direction", b.direction.is_some())?;
+                    forbid("value", b.value.is_some())?;
+                    forbid("curve", b.curve.is_some())?;
+                    let axis = planar_axis(&mesh, group).map_err(|m| {
+                        case_error(path, key("group"), format!("{:?}: {m}", b.group))
+                    })?;
+                    let mut components = [false; 3];
+                    components[axis] = true;
+                    Boundary::Displacement {
+                        group,
+                        components,
+                        value: [0.0; 3],
+                        curve: None,
+                    }
+                }
                 BoundaryKind::Displacement => {
                     forbid("direction", b.direction.is_some())?;
                     let Some(comps) = &b.components else {
@@ -577,6 +630,7 @@ impl Case {
                         group,
                         components: mask,
                         value,
+                        curve,
                     }
                 }
                 BoundaryKind::Pressure => {
@@ -585,11 +639,11 @@ impl Case {
                     Boundary::Pressure {
                         group,
                         value: scalar(Some(0.0))?,
+                        curve,
                     }
                 }
                 BoundaryKind::Traction => {
                     forbid("components", b.components.is_some())?;
-                    forbid("value", b.value.is_some())?;
                     let d = b.direction.unwrap_or([0.0, 0.0, 1.0]);
                     let v = nalgebra::Vector3::new(d[0], d[1], d[2]);
                     if !(v.norm() > 0.0) || !v.iter().all(|x| x.is_finite()) {
@@ -598,6 +652,15 @@ impl Case {
                     Boundary::Traction {
                         group,
                         direction: v.normalize(),
+                        magnitude: magnitude(c)?,
+                    }
+                }
+                BoundaryKind::FollowerPressure => {
+                    forbid("components", b.components.is_some())?;
+                    forbid("direction", b.direction.is_some())?;
+                    Boundary::FollowerPressure {
+                        group,
+                        magnitude: magnitude(c)?,
                     }
                 }
                 BoundaryKind::NormalFlux => {
@@ -605,7 +668,10 @@ impl Case {
                     forbid("direction", b.direction.is_some())?;
                     Boundary::NormalFlux {
                         group,
-                        value: scalar(None)?,
+                        magnitude: Magnitude::Value {
+                            value: scalar(None)?,
+                            curve,
+                        },
                     }
                 }
             });
@@ -629,6 +695,7 @@ impl Case {
         Ok(Setup3d {
             mixture: common.mixture,
             load: common.load,
+            curves,
             mesh,
             boundaries,
             controls: Controls {
@@ -651,4 +718,79 @@ struct Common {
     mixture: Mixture,
     load: LoadCurve,
     t_end: f64,
+}
+
+impl Case {
+    /// A named curve: ramp-hold to 1 (`t_ramp`), a table of `[t, factor]`, or a step to 1.
+    fn curve_of(&self, c: &Checker, key: &str, input: &CurveInput) -> Result<LoadCurve> {
+        match input.kind {
+            LoadKind::RampHold => {
+                c.absent(
+                    &format!("{key}.points"),
+                    &input.points,
+                    "by a ramp-hold curve",
+                )?;
+                let t_ramp = c.positive(
+                    &format!("{key}.t_ramp"),
+                    input.t_ramp.unwrap_or(f64::NAN),
+                    "s",
+                )?;
+                Ok(LoadCurve::RampHold { peak: 1.0, t_ramp })
+            }
+            LoadKind::Step => {
+                c.absent(&format!("{key}.points"), &input.points, "by a step curve")?;
+                c.absent(&format!("{key}.t_ramp"), &input.t_ramp, "by a step curve")?;
+                Ok(LoadCurve::Step { value: 1.0 })
+            }
+            LoadKind::Table => {
+                c.absent(&format!("{key}.t_ramp"), &input.t_ramp, "by a table curve")?;
+                let Some(points) = &input.points else {
+                    return c.fail(&format!("{key}.points"), "missing: [[t, factor], …]");
+                };
+                if points.len() < 2 || points[0][0] != 0.0 {
+                    return c.fail(
+                        &format!("{key}.points"),
+                        "needs at least two [t, factor] points, starting at t = 0",
+                    );
+                }
+                for (i, p) in points.iter().enumerate() {
+                    if !p[0].is_finite()
+                        || !p[1].is_finite()
+                        || (i > 0 && !(p[0] > points[i - 1][0]))
+                    {
+                        return c.fail(
+                            &format!("{key}.points[{i}]"),
+                            "must be finite, with strictly increasing times",
+                        );
+                    }
+                }
+                Ok(LoadCurve::Table {
+                    points: points.iter().map(|p| (p[0], p[1])).collect(),
+                })
+            }
+        }
+    }
+}
+
+/// The axis a planar, axis-aligned surface group is normal to.
+fn planar_axis(mesh: &crate::mesh::Mesh, group: usize) -> std::result::Result<usize, String> {
+    let mut normal: Option<nalgebra::Vector3<f64>> = None;
+    for f in mesh.faces.iter().filter(|f| f.group == group) {
+        let x = |i: usize| mesh.nodes[f.nodes[i]];
+        let n = (x(1) - x(0)).cross(&(x(2) - x(0))).normalize();
+        // Curved P2 faces are not planar even if their corners are.
+        for e in 3..6 {
+            let d = (x(e) - x(0)).dot(&n).abs();
+            if d > 1e-9 * (x(1) - x(0)).norm() {
+                return Err("is not planar (its faces are curved)".into());
+            }
+        }
+        match normal {
+            None => normal = Some(n),
+            Some(m) if m.dot(&n).abs() < 1.0 - 1e-9 => return Err("is not planar".into()),
+            _ => {}
+        }
+    }
+    let n = normal.ok_or("has no faces")?;
+    (0..3).find(|&k| n[k].abs() > 1.0 - 1e-9).ok_or_else(|| format!("is a plane with normal {n:?}, not along x, y or z; only axis-aligned planes are supported (fix the component instead)"))
 }

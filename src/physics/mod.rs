@@ -6,6 +6,7 @@ pub mod element;
 pub mod postprocess;
 pub mod problem;
 pub mod stepping;
+pub mod surface;
 
 pub use element::{History, LOCAL_DOFS};
 pub use problem::{Problem3d, Setup3d};

@@ -10,6 +10,7 @@
 #![allow(non_snake_case)]
 
 use super::element::{kernel, History, LocalMatrix, Tangent, LOCAL_DOFS};
+use super::surface::follower_pressure;
 use crate::error::{Error, Result};
 use crate::fe::basis::tri_p2;
 use crate::fe::quadrature::tri_degree4;
@@ -22,24 +23,55 @@ use crate::solver::sparse::{ScaledLu, SparseMatrix};
 use nalgebra::{Matrix3x2, Vector3};
 use rayon::prelude::*;
 
+/// How a boundary value varies in time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Magnitude {
+    /// the case's `[load]` curve: T̄(t) for a traction, −T̄(t) (compression
+    /// positive) for a follower pressure
+    Load,
+    /// `value`, times the named curve at t when there is one
+    Value { value: f64, curve: Option<usize> },
+}
+
 /// A boundary condition on a surface group (resolved from the case).
 #[derive(Clone, Debug)]
 pub enum Boundary {
-    /// Components (x, y, z) of u held at `value` (m).
+    /// Components (x, y, z) of u held at `value` (m), times `curve(t)` if given.
     Displacement {
         group: usize,
         components: [bool; 3],
         value: [f64; 3],
+        curve: Option<usize>,
     },
-    /// p = value (Pa): a drained face when 0.
-    Pressure { group: usize, value: f64 },
-    /// Nominal traction `T̄(t) · direction` per reference area [50b].
+    /// p = value (Pa), times `curve(t)` if given: a drained face when 0.
+    Pressure {
+        group: usize,
+        value: f64,
+        curve: Option<usize>,
+    },
+    /// Nominal traction `magnitude(t) · direction` per reference area [50b].
     Traction {
         group: usize,
         direction: Vector3<f64>,
+        magnitude: Magnitude,
     },
+    /// A pressure on the current surface: force −p_f n da.
+    FollowerPressure { group: usize, magnitude: Magnitude },
     /// Prescribed outward material flux Q·N (m/s).
-    NormalFlux { group: usize, value: f64 },
+    NormalFlux { group: usize, magnitude: Magnitude },
+}
+
+/// The external loads, assembled once into vectors per unit magnitude.
+#[derive(Clone, Debug, Default)]
+pub struct Loads {
+    /// ∫ N_a direction dA per unit traction (global, u part), with its magnitude
+    traction: Vec<(Vec<f64>, Magnitude)>,
+    /// ∫ ψ dA per unit outflux (global, p part), to be multiplied by Δt_eff
+    flux: Vec<(Vec<f64>, Magnitude)>,
+    /// faces under a follower pressure: nodes, orientation sign, magnitude
+    follower: Vec<([usize; 6], f64, Magnitude)>,
+    /// the curve that scales each prescribed unknown's value, if any
+    fixed_curve: Vec<Option<usize>>,
 }
 
 /// Newton and time-step controls.
@@ -62,6 +94,8 @@ pub struct Controls {
 pub struct Setup3d {
     pub mixture: Mixture,
     pub load: LoadCurve,
+    /// named curves for boundary values (dimensionless factors)
+    pub curves: Vec<LoadCurve>,
     pub mesh: Mesh,
     pub boundaries: Vec<Boundary>,
     pub controls: Controls,
@@ -117,10 +151,8 @@ pub struct Problem3d {
     /// value positions of each element's 34×34 block (u32::MAX: not free)
     positions: Vec<Vec<u32>>,
     pub matrix: SparseMatrix,
-    /// ∫ N_a direction dA per unit traction (global, u part)
-    traction_unit: Vec<f64>,
-    /// ∫ ψ Q̄ dA (global, p part), to be multiplied by Δt_eff
-    flux_load: Vec<f64>,
+    /// external loads and the curves of prescribed values
+    loads: Loads,
     pub lu: ScaledLu,
     /// residual scales: force (N) and volume (m³)
     pub scale_u: f64,
@@ -176,46 +208,98 @@ impl Problem3d {
         let n_u = 3 * nn;
         let n = n_u + vertex_nodes.len();
         let mut fixed = vec![None; n];
-        let mut traction_unit = vec![0.0; n];
-        let mut flux_load = vec![0.0; n];
+        let mut loads = Loads {
+            fixed_curve: vec![None; n],
+            ..Default::default()
+        };
         let (tq, tw) = tri_degree4();
+        // The tet that owns each boundary face, to orient follower pressures outward.
+        let mut owner: std::collections::HashMap<[usize; 3], usize> =
+            std::collections::HashMap::new();
+        for (e, t) in mesh.tets.iter().enumerate() {
+            for face in [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]] {
+                let mut key = [t[face[0]], t[face[1]], t[face[2]]];
+                key.sort_unstable();
+                owner.insert(key, e);
+            }
+        }
         for b in &setup.boundaries {
             match *b {
                 Boundary::Displacement {
                     group,
                     components,
                     value,
+                    curve,
                 } => {
                     for node in mesh.group_nodes(group) {
                         for i in 0..3 {
                             if components[i] {
                                 fixed[3 * node + i] = Some(value[i]);
+                                loads.fixed_curve[3 * node + i] = curve;
                             }
                         }
                     }
                 }
-                Boundary::Pressure { group, value } => {
+                Boundary::Pressure {
+                    group,
+                    value,
+                    curve,
+                } => {
                     for node in mesh.group_nodes(group) {
                         if let Some(v) = vertex_of[node] {
                             fixed[n_u + v] = Some(value);
+                            loads.fixed_curve[n_u + v] = curve;
                         }
                     }
                 }
-                Boundary::Traction { group, direction } => {
+                Boundary::Traction {
+                    group,
+                    direction,
+                    magnitude,
+                } => {
+                    let mut unit = vec![0.0; n];
                     for f in mesh.faces.iter().filter(|f| f.group == group) {
                         let x: [Vector3<f64>; 6] = std::array::from_fn(|a| mesh.nodes[f.nodes[a]]);
                         for (s, w) in tq.iter().zip(&tw) {
                             let (nv, da) = face_point(&x, s);
                             for a in 0..6 {
                                 for i in 0..3 {
-                                    traction_unit[3 * f.nodes[a] + i] +=
+                                    unit[3 * f.nodes[a] + i] +=
                                         w * nv[a] * da.norm() * direction[i];
                                 }
                             }
                         }
                     }
+                    loads.traction.push((unit, magnitude));
                 }
-                Boundary::NormalFlux { group, value } => {
+                Boundary::FollowerPressure { group, magnitude } => {
+                    for f in mesh.faces.iter().filter(|f| f.group == group) {
+                        let mut key = [f.nodes[0], f.nodes[1], f.nodes[2]];
+                        key.sort_unstable();
+                        let e = *owner.get(&key).ok_or_else(|| Error::Mesh {
+                            path: "mesh".into(),
+                            message: format!(
+                                "a face of group {:?} is not a face of any tetrahedron",
+                                mesh.groups[group].name
+                            ),
+                        })?;
+                        let x: [Vector3<f64>; 6] = std::array::from_fn(|a| mesh.nodes[f.nodes[a]]);
+                        let (_, da) = face_point(&x, &nalgebra::Vector2::new(1.0 / 3.0, 1.0 / 3.0));
+                        let centre = (x[0] + x[1] + x[2]) / 3.0;
+                        let inside = mesh.tets[e][..4]
+                            .iter()
+                            .fold(Vector3::zeros(), |s, &c| s + mesh.nodes[c])
+                            / 4.0;
+                        let sign = if da.dot(&(centre - inside)) >= 0.0 {
+                            1.0
+                        } else {
+                            -1.0
+                        };
+                        loads.follower.push((f.nodes, sign, magnitude));
+                    }
+                }
+                Boundary::NormalFlux { group, magnitude } => {
+                    let mut unit = vec![0.0; n];
                     for f in mesh.faces.iter().filter(|f| f.group == group) {
                         let x: [Vector3<f64>; 6] = std::array::from_fn(|a| mesh.nodes[f.nodes[a]]);
                         for (s, w) in tq.iter().zip(&tw) {
@@ -223,23 +307,16 @@ impl Problem3d {
                             let l = [1.0 - s.x - s.y, s.x, s.y]; // P1 on the face corners
                             for c in 0..3 {
                                 if let Some(v) = vertex_of[f.nodes[c]] {
-                                    flux_load[n_u + v] += w * l[c] * da.norm() * value;
+                                    unit[n_u + v] += w * l[c] * da.norm();
                                 }
                             }
                         }
                     }
+                    loads.flux.push((unit, magnitude));
                 }
             }
         }
-        Self::with_constraints(
-            setup,
-            geometry,
-            vertex_of,
-            vertex_nodes,
-            fixed,
-            traction_unit,
-            flux_load,
-        )
+        Self::with_constraints(setup, geometry, vertex_of, vertex_nodes, fixed, loads)
     }
 
     /// A problem whose prescribed unknowns are given explicitly (the
@@ -256,19 +333,10 @@ impl Problem3d {
             geometry,
             vertex_of,
             vertex_nodes,
-            traction_unit,
-            flux_load,
+            loads,
             ..
         } = base;
-        Self::with_constraints(
-            setup,
-            geometry,
-            vertex_of,
-            vertex_nodes,
-            fixed,
-            traction_unit,
-            flux_load,
-        )
+        Self::with_constraints(setup, geometry, vertex_of, vertex_nodes, fixed, loads)
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -278,8 +346,7 @@ impl Problem3d {
         vertex_of: Vec<Option<usize>>,
         vertex_nodes: Vec<usize>,
         fixed: Vec<Option<f64>>,
-        traction_unit: Vec<f64>,
-        flux_load: Vec<f64>,
+        loads: Loads,
     ) -> Result<Self> {
         let mesh = &setup.mesh;
         let nn = mesh.nodes.len();
@@ -365,8 +432,7 @@ impl Problem3d {
             dofs,
             positions,
             matrix,
-            traction_unit,
-            flux_load,
+            loads,
             lu,
             assembly_seconds: 0.0,
             newton_log: Vec::new(),
@@ -445,13 +511,73 @@ impl Problem3d {
             }
             start = end;
         }
-        // External loads: R_u −= T̄(t) ∫ N direction dA; R_p += Δt ∫ ψ Q̄ dA.
-        let traction = self.setup.load.traction(t);
-        for i in 0..self.n {
-            r[i] += -traction * self.traction_unit[i] + history.dt_eff * self.flux_load[i];
+        // External loads: R_u −= T(t) ∫ N direction dA; R_p += Δt ∫ ψ Q̄(t) dA.
+        for (unit, m) in &self.loads.traction {
+            let s = self.magnitude(*m, t, 1.0);
+            r.iter_mut().zip(unit).for_each(|(ri, ui)| *ri -= s * ui);
+        }
+        for (unit, m) in &self.loads.flux {
+            let s = self.magnitude(*m, t, 1.0) * history.dt_eff;
+            r.iter_mut().zip(unit).for_each(|(ri, ui)| *ri += s * ui);
+        }
+        // Follower pressure on the current surface (see physics::surface).
+        let symmetric = self.setup.controls.linear == LinearKind::Ldlt;
+        for &(nodes, sign, m) in &self.loads.follower {
+            let p = self.magnitude(m, t, -1.0);
+            let xf: [Vector3<f64>; 6] = std::array::from_fn(|a| {
+                mesh.nodes[nodes[a]]
+                    + Vector3::new(x[3 * nodes[a]], x[3 * nodes[a] + 1], x[3 * nodes[a] + 2])
+            });
+            let (rf, kf) = follower_pressure(&xf, p, sign);
+            for a in 0..6 {
+                for i in 0..3 {
+                    r[3 * nodes[a] + i] += rf[3 * a + i];
+                }
+            }
+            if tangent {
+                // LDLᵀ needs a symmetric matrix: keep the symmetric part.
+                let kf = if symmetric {
+                    (kf + kf.transpose()) * 0.5
+                } else {
+                    kf
+                };
+                for a in 0..6 {
+                    for i in 0..3 {
+                        let row = self.free[3 * nodes[a] + i];
+                        if row == usize::MAX {
+                            continue;
+                        }
+                        for c in 0..6 {
+                            for k in 0..3 {
+                                let col = self.free[3 * nodes[c] + k];
+                                if col != usize::MAX {
+                                    let pos = self
+                                        .matrix
+                                        .position(row, col)
+                                        .expect("face nodes share a tet");
+                                    self.matrix.values[pos] += kf[(3 * a + i, 3 * c + k)];
+                                }
+                            }
+                        }
+                    }
+                }
+            }
         }
         self.assembly_seconds += clock.elapsed().as_secs_f64();
         Ok(r)
+    }
+
+    /// The value of a boundary magnitude at `t`; `load_sign` turns the
+    /// `[load]` traction into the quantity (−1 for a follower pressure).
+    fn magnitude(&self, m: Magnitude, t: f64, load_sign: f64) -> f64 {
+        match m {
+            Magnitude::Load => load_sign * self.setup.load.traction(t),
+            Magnitude::Value { value, curve: None } => value,
+            Magnitude::Value {
+                value,
+                curve: Some(c),
+            } => value * self.setup.curves[c].traction(t),
+        }
     }
 
     /// Max-norms of the free residual, normalised by the force and volume scales.
@@ -581,11 +707,14 @@ impl Problem3d {
         Err(SolveFailure::NoConvergence { history: log })
     }
 
-    /// Set prescribed unknowns to their values.
-    pub fn apply_prescribed(&self, x: &mut [f64]) {
+    /// Set prescribed unknowns to their values at time `t`.
+    pub fn apply_prescribed(&self, x: &mut [f64], t: f64) {
         for (i, f) in self.fixed.iter().enumerate() {
             if let Some(v) = f {
-                x[i] = *v;
+                x[i] = match self.loads.fixed_curve.get(i).copied().flatten() {
+                    Some(c) => v * self.setup.curves[c].traction(t),
+                    None => *v,
+                };
             }
         }
     }

@@ -88,7 +88,7 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook, on_step: &mut StepHook) ->
 
     let n = pb.n;
     let mut x = vec![0.0; n];
-    pb.apply_prescribed(&mut x);
+    pb.apply_prescribed(&mut x, 0.0);
     let mut states: Vec<(f64, Vec<f64>)> = vec![(0.0, x.clone())]; // newest last, at most 3
     let mut stats = Stats3d::default();
     let mut history = Vec::new();
@@ -155,7 +155,7 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook, on_step: &mut StepHook) ->
                 x_n.clone()
             };
             let mut xt = pred.clone();
-            pb.apply_prescribed(&mut xt);
+            pb.apply_prescribed(&mut xt, t_new);
             let (x_n, x_nm1) = (x_n.clone(), x_nm1.clone());
             let result = pb
                 .newton(&mut xt, &x_n, &x_nm1, &history_coeffs, t_new)
@@ -163,7 +163,7 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook, on_step: &mut StepHook) ->
                     // A poor extrapolation can itself fail; retry from x_n once.
                     if states.len() >= 2 {
                         xt = x_n.clone();
-                        pb.apply_prescribed(&mut xt);
+                        pb.apply_prescribed(&mut xt, t_new);
                         pb.newton(&mut xt, &x_n, &x_nm1, &history_coeffs, t_new)
                     } else {
                         Err(e)
