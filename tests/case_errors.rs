@@ -204,3 +204,43 @@ fn dotted_override_into_a_value_is_refused() {
         "is a value, not a table",
     );
 }
+
+#[test]
+fn table_loads_and_curves() {
+    let with_load = |load: &str| {
+        let text = PAPER.replace(
+            "kind = \"ramp-hold\"\ngamma = 0.2             # kg\nt_ramp = 10.0           # s",
+            load,
+        );
+        assert!(
+            text != PAPER,
+            "the shipped case's [load] changed; update this test"
+        );
+        let path = Path::new("cases/x.toml");
+        match parse_case(&text, path, &[]).and_then(|c| c.setup(path).map(|_| ())) {
+            Ok(()) => String::new(),
+            Err(e) => e.to_string(),
+        }
+    };
+    assert_eq!(
+        with_load("kind = \"table\"\npoints = [[0.0, 0.0], [10.0, -1e5]]"),
+        ""
+    );
+    let e = with_load("kind = \"table\"\npoints = [[1.0, 0.0], [10.0, -1e5]]");
+    assert!(
+        e.contains("load.points: must start at t = 0 (starts at 1)"),
+        "{e}"
+    );
+    let e = with_load("kind = \"table\"\npoints = [[0.0, 0.0], [10.0, -1e5], [5.0, 0.0]]");
+    assert!(
+        e.contains("load.points[2]: times must be strictly increasing"),
+        "{e}"
+    );
+    let e = with_load("kind = \"table\"\npoints = [[0.0, 0.0]]");
+    assert!(
+        e.contains("load.points: needs at least two [t, traction] points"),
+        "{e}"
+    );
+    let e = with_load("kind = \"table\"");
+    assert!(e.contains("load.points: missing"), "{e}");
+}

@@ -318,32 +318,7 @@ impl Case {
                 c.absent("load.gamma", &l.gamma, "by a table load")?;
                 c.absent("load.traction", &l.traction, "by a table load")?;
                 c.absent("load.t_ramp", &l.t_ramp, "by a table load")?;
-                let Some(points) = &l.points else {
-                    return c.fail("load.points", "missing: [[t, traction], …]");
-                };
-                if points.len() < 2 {
-                    return c.fail("load.points", "needs at least two [t, traction] points");
-                }
-                if points[0][0] != 0.0 {
-                    return c.fail(
-                        "load.points",
-                        format!("must start at t = 0 (starts at {})", points[0][0]),
-                    );
-                }
-                for (i, p) in points.iter().enumerate() {
-                    if !p[0].is_finite() || !p[1].is_finite() {
-                        return c.fail(&format!("load.points[{i}]"), "must be finite");
-                    }
-                    if i > 0 && !(p[0] > points[i - 1][0]) {
-                        return c.fail(
-                            &format!("load.points[{i}]"),
-                            "times must be strictly increasing",
-                        );
-                    }
-                }
-                Ok(LoadCurve::Table {
-                    points: points.iter().map(|p| (p[0], p[1])).collect(),
-                })
+                table_curve(c, "load.points", &l.points, "traction")
             }
         }
     }
@@ -536,9 +511,10 @@ impl Case {
                 None => None,
                 Some(name) => match curve_names.iter().position(|n| n == name) {
                     Some(i) => Some(i),
-                    None => return c.fail(
-                        &key("curve"),
-                        format!(
+                    None => {
+                        return c.fail(
+                            &key("curve"),
+                            format!(
                             "{name:?} is not defined; define it as [curves.{name}] (there are: {})",
                             if curve_names.is_empty() {
                                 "none".to_string()
@@ -546,7 +522,8 @@ impl Case {
                                 curve_names.join(", ")
                             }
                         ),
-                    ),
+                        )
+                    }
                 },
             };
             // A traction or follower pressure without a value follows [load];
@@ -744,29 +721,7 @@ impl Case {
             }
             LoadKind::Table => {
                 c.absent(&format!("{key}.t_ramp"), &input.t_ramp, "by a table curve")?;
-                let Some(points) = &input.points else {
-                    return c.fail(&format!("{key}.points"), "missing: [[t, factor], …]");
-                };
-                if points.len() < 2 || points[0][0] != 0.0 {
-                    return c.fail(
-                        &format!("{key}.points"),
-                        "needs at least two [t, factor] points, starting at t = 0",
-                    );
-                }
-                for (i, p) in points.iter().enumerate() {
-                    if !p[0].is_finite()
-                        || !p[1].is_finite()
-                        || (i > 0 && !(p[0] > points[i - 1][0]))
-                    {
-                        return c.fail(
-                            &format!("{key}.points[{i}]"),
-                            "must be finite, with strictly increasing times",
-                        );
-                    }
-                }
-                Ok(LoadCurve::Table {
-                    points: points.iter().map(|p| (p[0], p[1])).collect(),
-                })
+                table_curve(c, &format!("{key}.points"), &input.points, "factor")
             }
         }
     }
@@ -793,4 +748,37 @@ fn planar_axis(mesh: &crate::mesh::Mesh, group: usize) -> std::result::Result<us
     }
     let n = normal.ok_or("has no faces")?;
     (0..3).find(|&k| n[k].abs() > 1.0 - 1e-9).ok_or_else(|| format!("is a plane with normal {n:?}, not along x, y or z; only axis-aligned planes are supported (fix the component instead)"))
+}
+
+/// A piecewise-linear curve from `[[t, value], …]`: at least two points,
+/// from t = 0, finite, with strictly increasing times.
+fn table_curve(
+    c: &Checker,
+    key: &str,
+    points: &Option<Vec<[f64; 2]>>,
+    what: &str,
+) -> Result<LoadCurve> {
+    let Some(points) = points else {
+        return c.fail(key, format!("missing: [[t, {what}], …]"));
+    };
+    if points.len() < 2 {
+        return c.fail(key, format!("needs at least two [t, {what}] points"));
+    }
+    if points[0][0] != 0.0 {
+        return c.fail(
+            key,
+            format!("must start at t = 0 (starts at {})", points[0][0]),
+        );
+    }
+    for (i, p) in points.iter().enumerate() {
+        if !p[0].is_finite() || !p[1].is_finite() {
+            return c.fail(&format!("{key}[{i}]"), "must be finite");
+        }
+        if i > 0 && !(p[0] > points[i - 1][0]) {
+            return c.fail(&format!("{key}[{i}]"), "times must be strictly increasing");
+        }
+    }
+    Ok(LoadCurve::Table {
+        points: points.iter().map(|p| (p[0], p[1])).collect(),
+    })
 }
