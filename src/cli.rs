@@ -20,6 +20,7 @@ use std::path::{Path, PathBuf};
                   Reproduces the confined-compression study of Grillo, Carfagna & Federico,\n\
                   \"The Darcy-Forchheimer law for modelling fluid flow in biological tissues\" (2014).",
     after_help = "Examples:\n  biphasic run cases/paper/confined_1d.toml --out results/tek\n  \
+                  biphasic run cases/paper/cylinder_confined.toml --out results/cylinder\n  \
                   biphasic sweep cases/paper/confined_1d.toml --beta all,darcy --k0r 1e-15,1e-13 --out results/study\n  \
                   biphasic check cases/paper/confined_1d.toml --set forchheimer.beta=jones\n\n\
                   Exit codes: 0 success, 1 solver failure, 2 usage error, 3 bad input, 4 file error."
@@ -37,7 +38,7 @@ pub struct Cli {
 
 #[derive(Subcommand, Debug)]
 pub enum Command {
-    /// Run one case and write history.csv, profiles.csv and summary.json
+    /// Run one case: 1D writes history.csv, profiles.csv, summary.json; 3D adds result.pvd + .vtu
     #[command(
         after_help = "Example:\n  biphasic run cases/paper/confined_1d.toml --out results/tek --set conductivity.k0R=1e-15"
     )]
@@ -79,6 +80,7 @@ pub enum Command {
         set: Vec<String>,
     },
     /// List the β laws with their formulas and coefficients
+    #[command(after_help = "Example:\n  biphasic laws")]
     Laws,
     /// Time the 3D cylinder (Tek and Darcy, 100 s) and compare it with the 1D solver
     #[command(
