@@ -544,16 +544,22 @@ impl Case {
                     forbid("direction", b.direction.is_some())?;
                     forbid("value", b.value.is_some())?;
                     forbid("curve", b.curve.is_some())?;
-                    let axis = planar_axis(&mesh, group).map_err(|m| {
+                    match plane_normal(&mesh, group).map_err(|m| {
                         case_error(path, key("group"), format!("{:?}: {m}", b.group))
-                    })?;
-                    let mut components = [false; 3];
-                    components[axis] = true;
-                    Boundary::Displacement {
-                        group,
-                        components,
-                        value: [0.0; 3],
-                        curve: None,
+                    })? {
+                        // Normal to x, y or z: fix that component (exact).
+                        n if (0..3).any(|k| n[k].abs() > 1.0 - 1e-9) => {
+                            let axis = (0..3).find(|&k| n[k].abs() > 1.0 - 1e-9).expect("checked");
+                            let mut components = [false; 3];
+                            components[axis] = true;
+                            Boundary::Displacement {
+                                group,
+                                components,
+                                value: [0.0; 3],
+                                curve: None,
+                            }
+                        }
+                        normal => Boundary::NormalPenalty { group, normal },
                     }
                 }
                 BoundaryKind::Displacement => {
@@ -727,8 +733,12 @@ impl Case {
     }
 }
 
-/// The axis a planar, axis-aligned surface group is normal to.
-fn planar_axis(mesh: &crate::mesh::Mesh, group: usize) -> std::result::Result<usize, String> {
+/// The unit normal of a planar surface group; an error for curved or
+/// non-planar groups.
+fn plane_normal(
+    mesh: &crate::mesh::Mesh,
+    group: usize,
+) -> std::result::Result<nalgebra::Vector3<f64>, String> {
     let mut normal: Option<nalgebra::Vector3<f64>> = None;
     for f in mesh.faces.iter().filter(|f| f.group == group) {
         let x = |i: usize| mesh.nodes[f.nodes[i]];
@@ -742,12 +752,13 @@ fn planar_axis(mesh: &crate::mesh::Mesh, group: usize) -> std::result::Result<us
         }
         match normal {
             None => normal = Some(n),
-            Some(m) if m.dot(&n).abs() < 1.0 - 1e-9 => return Err("is not planar".into()),
+            Some(m) if m.dot(&n).abs() < 1.0 - 1e-9 => {
+                return Err("is not planar: give each plane its own group".into())
+            }
             _ => {}
         }
     }
-    let n = normal.ok_or("has no faces")?;
-    (0..3).find(|&k| n[k].abs() > 1.0 - 1e-9).ok_or_else(|| format!("is a plane with normal {n:?}, not along x, y or z; only axis-aligned planes are supported (fix the component instead)"))
+    normal.ok_or_else(|| "has no faces".to_string())
 }
 
 /// A piecewise-linear curve from `[[t, value], …]`: at least two points,

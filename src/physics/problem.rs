@@ -59,6 +59,9 @@ pub enum Boundary {
     FollowerPressure { group: usize, magnitude: Magnitude },
     /// Prescribed outward material flux Q·N (m/s).
     NormalFlux { group: usize, magnitude: Magnitude },
+    /// Zero displacement along the unit `normal` of an inclined planar
+    /// group, by a penalty (axis-aligned planes fix the component instead).
+    NormalPenalty { group: usize, normal: Vector3<f64> },
 }
 
 /// The external loads, assembled once into vectors per unit magnitude.
@@ -72,6 +75,8 @@ pub struct Loads {
     follower: Vec<([usize; 6], f64, Magnitude)>,
     /// the curve that scales each prescribed unknown's value, if any
     fixed_curve: Vec<Option<usize>>,
+    /// nodes held on an inclined plane: (node, unit normal)
+    penalty: Vec<(usize, Vector3<f64>)>,
 }
 
 /// Newton and time-step controls.
@@ -313,6 +318,11 @@ impl Problem3d {
                         }
                     }
                     loads.flux.push((unit, magnitude));
+                }
+                Boundary::NormalPenalty { group, normal } => {
+                    for node in mesh.group_nodes(group) {
+                        loads.penalty.push((node, normal));
+                    }
                 }
             }
         }
@@ -558,6 +568,28 @@ impl Problem3d {
                                     self.matrix.values[pos] += kf[(3 * a + i, 3 * c + k)];
                                 }
                             }
+                        }
+                    }
+                }
+            }
+        }
+        // Inclined planes: R += k (n·u) n, K += k n⊗n, with k = 1e6 Hm L, so
+        // that n·u ~ 1e-6 of the displacement scale (the term is positive
+        // definite: LU and the quasi-definite LDLᵀ are both unaffected).
+        let kp = 1e6 * self.scale_u / self.length_scale;
+        for &(node, n) in &self.loads.penalty {
+            let u = Vector3::new(x[3 * node], x[3 * node + 1], x[3 * node + 2]);
+            let un = n.dot(&u);
+            for i in 0..3 {
+                r[3 * node + i] += kp * un * n[i];
+            }
+            if tangent {
+                for i in 0..3 {
+                    for k in 0..3 {
+                        let (row, col) = (self.free[3 * node + i], self.free[3 * node + k]);
+                        if row != usize::MAX && col != usize::MAX {
+                            let pos = self.matrix.position(row, col).expect("one node");
+                            self.matrix.values[pos] += kp * n[i] * n[k];
                         }
                     }
                 }
