@@ -342,4 +342,7 @@ pub struct SolverInput {
     /// "lu" (the consistent tangent) or "ldlt" (a symmetric approximation: quasi-Newton)
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub linear: Option<crate::solver::sparse::LinearKind>,
+    /// exact degree of the tetrahedron quadrature: 5 (default, 14 points) or 7 (125 points)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub quadrature_degree: Option<usize>,
 }

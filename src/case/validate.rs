@@ -690,6 +690,10 @@ impl Case {
                 max_newton,
                 newton: s.newton.unwrap_or(DEFAULT_NEWTON),
                 linear: s.linear.unwrap_or(DEFAULT_LINEAR),
+                quadrature_degree: match s.quadrature_degree.unwrap_or(5) {
+                    d @ (5 | 7) => d,
+                    d => return c.fail("solver.quadrature_degree", format!("{d}: must be 5 or 7")),
+                },
                 output_times: self.output.times.clone(),
             },
         })

@@ -48,11 +48,17 @@ pub fn gradients_at(
 }
 
 impl ElementGeometry {
-    /// `None` if the isoparametric map is inverted at a quadrature point.
+    /// With the degree-5 rule; `None` if the isoparametric map is inverted
+    /// at a quadrature point.
     pub fn new(x: &[Vector3<f64>]) -> Option<Self> {
-        let (pts, w) = tet_degree5();
+        Self::with_rule(x, &tet_degree5())
+    }
+
+    /// With a given rule `(points, weights)`.
+    pub fn with_rule(x: &[Vector3<f64>], rule: &(Vec<Vector3<f64>>, Vec<f64>)) -> Option<Self> {
+        let (pts, w) = rule;
         let mut points = Vec::with_capacity(pts.len());
-        for (xi, wq) in pts.iter().zip(&w) {
+        for (xi, wq) in pts.iter().zip(w.iter()) {
             let (det, inv_t, n, grad_u) = gradients_at(x, xi)?;
             let (n_p, dp) = p1(xi);
             let mut grad_p = [Vector3::zeros(); 4];

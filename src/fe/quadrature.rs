@@ -7,8 +7,9 @@
 //! On an affine P2 element the displacement gradient is linear, so the
 //! linearised stiffness Grad N_a · Grad N_b is degree 2, the coupling
 //! ψ J is degree ≤ 4 in the small-strain limit, and degree 5 leaves room
-//! for the nonlinear (non-polynomial) Holmes–Mow and conductivity laws. The
-//! 3D convergence test measures the orders this rule delivers.
+//! for the nonlinear (non-polynomial) Holmes–Mow and conductivity laws.
+//! `tests/quadrature_3d.rs` measures it: the degree-7 rule changes the
+//! cylinder's results by ~1e-9.
 
 use nalgebra::{Vector2, Vector3};
 
@@ -37,6 +38,61 @@ pub fn tet_degree5() -> (Vec<Vector3<f64>>, Vec<f64>) {
         l[j] = b;
         pts.push(Vector3::new(l[1], l[2], l[3]));
         w.push(0.007_091_003_462_846_911_073_0);
+    }
+    (pts, w)
+}
+
+/// Gauss–Legendre points and weights on [0, 1] (Newton on P_n).
+pub fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
+    let mut x = Vec::with_capacity(n);
+    let mut w = Vec::with_capacity(n);
+    for i in 0..n {
+        // Chebyshev-like first guess, then Newton on the Legendre recurrence.
+        let mut t = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+        let mut dp = 1.0;
+        for _ in 0..100 {
+            let (mut p0, mut p1) = (1.0, t);
+            for k in 2..=n {
+                let p2 = ((2 * k - 1) as f64 * t * p1 - (k - 1) as f64 * p0) / k as f64;
+                p0 = p1;
+                p1 = p2;
+            }
+            let pn = if n == 0 {
+                1.0
+            } else if n == 1 {
+                t
+            } else {
+                p1
+            };
+            let pnm1 = if n == 1 { 1.0 } else { p0 };
+            dp = n as f64 * (t * pn - pnm1) / (t * t - 1.0);
+            let dt = pn / dp;
+            t -= dt;
+            if dt.abs() < 1e-16 {
+                break;
+            }
+        }
+        x.push(0.5 * (1.0 - t));
+        w.push(1.0 / ((1.0 - t * t) * dp * dp));
+    }
+    (x, w)
+}
+
+/// A collapsed (Duffy) tensor rule on the reference tet with `n` Gauss
+/// points per direction: (u, v, w) ↦ (u(1−v)(1−w), v(1−w), w), Jacobian
+/// (1−v)(1−w)². Exact to degree 2n − 3; used to check that the degree-5
+/// rule is enough (`solver.quadrature_degree`).
+pub fn tet_collapsed(n: usize) -> (Vec<Vector3<f64>>, Vec<f64>) {
+    let (g, gw) = gauss_legendre(n);
+    let mut pts = Vec::with_capacity(n * n * n);
+    let mut w = Vec::with_capacity(n * n * n);
+    for (a, wa) in g.iter().zip(&gw) {
+        for (b, wb) in g.iter().zip(&gw) {
+            for (c, wc) in g.iter().zip(&gw) {
+                pts.push(Vector3::new(a * (1.0 - b) * (1.0 - c), b * (1.0 - c), *c));
+                w.push(wa * wb * wc * (1.0 - b) * (1.0 - c) * (1.0 - c));
+            }
+        }
     }
     (pts, w)
 }
@@ -95,6 +151,29 @@ mod tests {
             "degree 6 should not be exact"
         );
         assert!(w.iter().all(|&x| x > 0.0));
+    }
+
+    #[test]
+    fn collapsed_rule_exact_to_degree_2n_minus_3() {
+        let (p, w) = tet_collapsed(5);
+        let integrate = |a: i32, b: i32, c: i32| {
+            p.iter()
+                .zip(&w)
+                .map(|(x, w)| w * x.x.powi(a) * x.y.powi(b) * x.z.powi(c))
+                .sum::<f64>()
+        };
+        for a in 0..=7 {
+            for b in 0..=7 - a {
+                for c in 0..=7 - a - b {
+                    let exact = factorial(a as u32) * factorial(b as u32) * factorial(c as u32)
+                        / factorial((a + b + c) as u32 + 3);
+                    assert!(
+                        (integrate(a, b, c) - exact).abs() < 1e-15,
+                        "ξ^{a} η^{b} ζ^{c}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]

@@ -91,6 +91,8 @@ pub struct Controls {
     pub newton: NewtonKind,
     /// LU of the consistent tangent, or LDLᵀ of a symmetric approximation
     pub linear: LinearKind,
+    /// exact degree of the tet quadrature: 5 (14 points) or 7 (125)
+    pub quadrature_degree: usize,
     pub output_times: Vec<f64>,
 }
 
@@ -196,9 +198,14 @@ impl Problem3d {
         let mesh = &setup.mesh;
         let nn = mesh.nodes.len();
         let mut geometry = Vec::with_capacity(mesh.tets.len());
+        // Degree 5 by default; a degree-7 collapsed rule checks it (tests/quadrature_3d.rs).
+        let rule = match setup.controls.quadrature_degree {
+            7 => crate::fe::quadrature::tet_collapsed(5),
+            _ => crate::fe::quadrature::tet_degree5(),
+        };
         for (e, t) in mesh.tets.iter().enumerate() {
             let x: Vec<Vector3<f64>> = t.iter().map(|&i| mesh.nodes[i]).collect();
-            geometry.push(ElementGeometry::new(&x).ok_or_else(|| Error::Mesh { path: "mesh".into(), message: format!("element {} has an inverted curved geometry (negative Jacobian at a quadrature point)", mesh.tet_ids[e]) })?);
+            geometry.push(ElementGeometry::with_rule(&x, &rule).ok_or_else(|| Error::Mesh { path: "mesh".into(), message: format!("element {} has an inverted curved geometry (negative Jacobian at a quadrature point)", mesh.tet_ids[e]) })?);
         }
         let mut vertex_of = vec![None; nn];
         let mut vertex_nodes = Vec::new();
