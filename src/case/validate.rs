@@ -674,7 +674,6 @@ impl Case {
                 format!("{max_newton} is out of range: must be in [1, 100]"),
             );
         }
-        let _ = number;
         Ok(Setup3d {
             mixture: common.mixture,
             load: common.load,

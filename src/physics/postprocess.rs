@@ -263,7 +263,7 @@ pub struct PointValues {
 /// `None` if no element contains the point.
 pub fn point_values(pb: &Problem3d, x: &[f64], point: &Vector3<f64>) -> Option<PointValues> {
     let mesh = &pb.setup.mesh;
-    for (e, t) in mesh.tets.iter().enumerate() {
+    for t in &mesh.tets {
         let xs: Vec<Vector3<f64>> = t.iter().map(|&i| mesh.nodes[i]).collect();
         let (lo, hi) = xs.iter().fold(
             (
@@ -307,7 +307,6 @@ pub fn point_values(pb: &Problem3d, x: &[f64], point: &Vector3<f64>) -> Option<P
             .sum();
         let k = crate::material::kinematics::Kinematics::new(F)?;
         let S = pb.setup.mixture.solid.evaluate(&k).S;
-        let _ = e;
         return Some(PointValues {
             u: (0..10).fold(Vector3::zeros(), |s, a| s + u[a] * n[a]),
             p,
