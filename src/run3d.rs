@@ -18,12 +18,12 @@ pub fn peak_memory_mib() -> Option<f64> {
     Some(kb / 1024.0)
 }
 
-fn history_csv(pb: &Problem3d, rows: &[Row3d]) -> String {
+fn history_csv(run: &Run3d) -> String {
+    let rows = &run.history;
     let mut s = String::from(io::HISTORY_HEADER);
     s.push_str(",dt,newton_iterations");
     let axes = ["x", "y", "z"];
-    let probes = crate::physics::postprocess::Probes::new(pb);
-    for (name, _, comps) in &probes.reaction_groups {
+    for (name, comps) in &run.reaction_labels {
         for i in 0..3 {
             if comps[i] {
                 let _ = write!(s, ",reaction_{name}_{}", axes[i]);
@@ -54,7 +54,7 @@ fn history_csv(pb: &Problem3d, rows: &[Row3d]) -> String {
         line.push(h.mean_beta.map_or(String::new(), num));
         line.push(num(r.dt));
         line.push(r.newton.to_string());
-        for (g, (_, _, comps)) in probes.reaction_groups.iter().enumerate() {
+        for (g, (_, comps)) in run.reaction_labels.iter().enumerate() {
             for i in 0..3 {
                 if comps[i] {
                     line.push(num(r.reactions[g][i]));
@@ -201,10 +201,7 @@ pub fn run(loaded: &LoadedCase, out: &Path, report: &mut Reporter) -> Result<Run
     let run = stepping::run(&mut pb, &mut hook, &mut on_step);
     drop(hook);
     report.finish_bar();
-    io::write_atomic(
-        &out.join("history.csv"),
-        history_csv(&pb, &run.history).as_bytes(),
-    )?;
+    io::write_atomic(&out.join("history.csv"), history_csv(&run).as_bytes())?;
     let last = run.history.last().map(|r| r.row.clone());
     let summary = serde_json::json!({
         "status": if run.failure.is_none() { "completed" } else { "failed" },

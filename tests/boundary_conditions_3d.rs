@@ -13,11 +13,7 @@ fn setup_with(
 ) -> biphasic::Result<biphasic::physics::Setup3d> {
     let path = Path::new(CYLINDER_CASE);
     let text = edit(&std::fs::read_to_string(path).unwrap());
-    let o: Vec<(String, String)> = overrides
-        .iter()
-        .map(|(k, v)| (k.to_string(), v.to_string()))
-        .collect();
-    case::parse_case(&text, path, &o)?.setup_3d(path)
+    case::parse_case(&text, path, &common::overrides(overrides))?.setup_3d(path)
 }
 
 const TRACTION: &str =

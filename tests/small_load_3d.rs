@@ -3,7 +3,6 @@
 
 mod common;
 use biphasic::analytical::LinearConsolidation;
-use biphasic::case;
 use common::*;
 use std::path::Path;
 
@@ -20,7 +19,7 @@ fn cylinder_under_small_step_matches_series() {
         text.contains("kind = \"step\""),
         "the case's [load] table changed; update this test"
     );
-    let o: Vec<(String, String)> = [
+    let o = [
         ("model.flow", "darcy"),
         ("conductivity.law", "constant"),
         ("conductivity.m0", "0"),
@@ -29,14 +28,8 @@ fn cylinder_under_small_step_matches_series() {
         ("time.t_end", "60"),
         ("output.times", "[5.0, 20.0, 60.0]"),
         ("solver.dt_initial", "1e-3"),
-    ]
-    .iter()
-    .map(|(k, v)| (k.to_string(), v.to_string()))
-    .collect();
-    let setup = case::parse_case(&text, path, &o)
-        .unwrap()
-        .setup_3d(path)
-        .unwrap();
+    ];
+    let setup = case_from(&text, path, &o).setup_3d(path).unwrap();
     let run = run_3d(setup);
     let s = LinearConsolidation {
         hm: 0.407e6,

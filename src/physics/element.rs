@@ -135,6 +135,10 @@ pub fn kernel(
     tangent: Tangent,
 ) -> Result<(LocalVector, Option<Box<LocalMatrix>>), (usize, f64)> {
     let mut r = LocalVector::zeros();
+    // Boxed: returning the 9 KB matrix by value through the assembly's
+    // collected chunk was not faster (assembly 6.2–6.9 s either way on the
+    // medium cylinder, within run-to-run noise), and the box keeps the
+    // chunk small; one allocation is ~1e-3 of the element's work.
     let mut k = if tangent != Tangent::None {
         Some(Box::new(LocalMatrix::zeros()))
     } else {

@@ -42,6 +42,8 @@ pub struct Run3d {
     pub stats: Stats3d,
     pub failure: Option<Error>,
     pub wall_seconds: f64,
+    /// (group name, prescribed components) of each entry of `Row3d::reactions`
+    pub reaction_labels: Vec<(String, [bool; 3])>,
 }
 
 /// Called after every accepted step with the new row, and after every
@@ -282,6 +284,11 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook, on_step: &mut StepHook) ->
         stats,
         failure,
         wall_seconds: clock.elapsed().as_secs_f64(),
+        reaction_labels: probes
+            .reaction_groups
+            .iter()
+            .map(|(name, _, comps)| (name.clone(), *comps))
+            .collect(),
     }
 }
 

@@ -7,18 +7,26 @@ use std::path::{Path, PathBuf};
 
 pub const PAPER_CASE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/cases/paper/confined_1d.toml");
 
-/// The shipped paper case with `--set`-style overrides, validated.
-pub fn paper_setup(overrides: &[(&str, &str)]) -> Setup {
-    let path = Path::new(PAPER_CASE);
-    let text = std::fs::read_to_string(path).unwrap();
-    let o: Vec<(String, String)> = overrides
-        .iter()
+/// `--set`-style overrides as the library takes them.
+pub fn overrides(o: &[(&str, &str)]) -> Vec<(String, String)> {
+    o.iter()
         .map(|(k, v)| (k.to_string(), v.to_string()))
-        .collect();
-    case::parse_case(&text, path, &o)
-        .unwrap()
-        .setup(path)
-        .unwrap()
+        .collect()
+}
+
+/// Case text parsed with overrides (messages name `path`).
+pub fn case_from(text: &str, path: &Path, o: &[(&str, &str)]) -> case::Case {
+    case::parse_case(text, path, &overrides(o)).unwrap()
+}
+
+/// A shipped case file parsed with overrides.
+fn shipped(path: &str, o: &[(&str, &str)]) -> case::Case {
+    case_from(&std::fs::read_to_string(path).unwrap(), Path::new(path), o)
+}
+
+/// The shipped paper case with `--set`-style overrides, validated.
+pub fn paper_setup(o: &[(&str, &str)]) -> Setup {
+    shipped(PAPER_CASE, o).setup(Path::new(PAPER_CASE)).unwrap()
 }
 
 /// Run and insist that the run completed.
@@ -52,16 +60,9 @@ pub fn orders(errors: &[f64]) -> Vec<f64> {
 }
 
 /// A case from inline TOML text (named `inline.toml` in messages).
-pub fn setup_from(text: &str, overrides: &[(&str, &str)]) -> Setup {
+pub fn setup_from(text: &str, o: &[(&str, &str)]) -> Setup {
     let path = Path::new("inline.toml");
-    let o: Vec<(String, String)> = overrides
-        .iter()
-        .map(|(k, v)| (k.to_string(), v.to_string()))
-        .collect();
-    case::parse_case(text, path, &o)
-        .unwrap()
-        .setup(path)
-        .unwrap()
+    case_from(text, path, o).setup(path).unwrap()
 }
 
 /// Linear-limit column: Darcy, constant k0R = 1e-14, Hm = 0.407 MPa, L = 2 mm.
@@ -96,16 +97,9 @@ pub const CYLINDER_CASE: &str = concat!(
 );
 
 /// The shipped 3D cylinder case with overrides, validated (mesh read).
-pub fn cylinder_setup(overrides: &[(&str, &str)]) -> biphasic::physics::Setup3d {
-    let path = Path::new(CYLINDER_CASE);
-    let text = std::fs::read_to_string(path).unwrap();
-    let o: Vec<(String, String)> = overrides
-        .iter()
-        .map(|(k, v)| (k.to_string(), v.to_string()))
-        .collect();
-    case::parse_case(&text, path, &o)
-        .unwrap()
-        .setup_3d(path)
+pub fn cylinder_setup(o: &[(&str, &str)]) -> biphasic::physics::Setup3d {
+    shipped(CYLINDER_CASE, o)
+        .setup_3d(Path::new(CYLINDER_CASE))
         .unwrap()
 }
 
