@@ -442,16 +442,17 @@ pub fn laws_table() -> String {
 }
 
 /// The bench's reference discretisation: far finer in space and time than
-/// any default, so its own error is well below the 3-digit target.
-/// "Converged to 3 significant digits": a relative deviation ≤ 1e-3, i.e.
-/// within one unit of the third digit.
-pub const BENCH_TOLERANCE: f64 = 1e-3;
-
+/// any default, so its own error is well below the targets.
 pub const REFERENCE: [(&str, &str); 3] = [
     ("discretisation.nodes", "2401"),
-    ("discretisation.grading", "30"),
+    ("discretisation.grading", "1000"),
     ("time.rtol", "1e-8"),
 ];
+
+/// What "right at defaults" means for a history column (issue 7): 0.5%
+/// relative (with the floors of `confined1d::compare`), and 2e-4 in J.
+pub const BENCH_TOLERANCE: f64 = 5e-3;
+pub const BENCH_J_TOLERANCE: f64 = 2e-4;
 
 fn bench(path: &Path, repeat: usize, set: &[(String, String)]) -> Result<()> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
@@ -465,9 +466,14 @@ fn bench(path: &Path, repeat: usize, set: &[(String, String)]) -> Result<()> {
             study.push((l.name(), k, build(l.name(), k, set)?));
         }
     }
-    let fine: Vec<(String, String)> = REFERENCE
+    let fine: Vec<(String, String)> = set
         .iter()
-        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .cloned()
+        .chain(
+            REFERENCE
+                .iter()
+                .map(|(k, v)| (k.to_string(), v.to_string())),
+        )
         .collect();
     let reference: Vec<confined1d::Run> = study
         .par_iter()
@@ -495,32 +501,40 @@ fn bench(path: &Path, repeat: usize, set: &[(String, String)]) -> Result<()> {
         best_parallel = best_parallel.min(t.elapsed().as_secs_f64());
         drop(par);
     }
+    let times = |s: &Setup| {
+        let mut t: Vec<f64> = s
+            .output_times
+            .iter()
+            .copied()
+            .filter(|&t| t > 0.0)
+            .collect();
+        t.push(s.t_end);
+        t.sort_by(f64::total_cmp);
+        t.dedup();
+        t
+    };
     println!(
-        "{:<16} {:>7} {:>9} {:>6} {:>5} {:>7} {:>9} {:>12} {:>9}",
-        "beta_law", "k0r", "wall_ms", "steps", "rej", "newton", "mean_f", "mean_beta", "max_dev"
+        "errors: the largest over the output times {:?} s against the reference ({}), relative (J absolute)",
+        times(&study[0].2),
+        REFERENCE.iter().map(|(k, v)| format!("{k} = {v}")).collect::<Vec<_>>().join(", ")
     );
-    let mut worst: f64 = 0.0;
-    let mut worst_peak: f64 = 0.0;
-    for (((l, k, _), r), rf) in study.iter().zip(&runs).zip(&reference) {
-        let dev_f = (r.mean_f - rf.mean_f).abs() / rf.mean_f;
-        let dev_b = match (r.mean_beta, rf.mean_beta) {
-            (Some(a), Some(b)) => (a - b).abs() / b,
-            _ => 0.0,
-        };
-        // The peak outflow too: a flux over the smallest cell, it is the
-        // reported quantity most sensitive to the grid.
-        let peak = |r: &confined1d::Run| {
-            r.history
-                .iter()
-                .map(|h| h.top_outflow)
-                .fold(f64::NEG_INFINITY, f64::max)
-        };
-        let dev_q = (peak(r) - peak(rf)).abs() / peak(rf);
-        let dev = dev_f.max(dev_b);
-        worst_peak = worst_peak.max(dev_q);
-        worst = worst.max(dev);
-        println!(
-            "{:<16} {:>7.0e} {:>9.3} {:>6} {:>5} {:>7} {:>9.5} {:>12.5e} {:>9.1e} {:>9.1e}",
+    println!(
+        "{:<16} {:>6} {:>8} {:>6} {:>4} {:>6} {:>8} {:>11} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8}",
+        "beta_law", "k0r", "wall_ms", "steps", "rej", "newton", "mean_f", "mean_beta",
+        "u_top", "outflow", "psc_bot", "J_bot", "p_bot", "mean_f", "mean_b"
+    );
+    let mut worst = confined1d::HistoryErrors::default();
+    let mut worst_means: f64 = 0.0;
+    for (((l, k, s), r), rf) in study.iter().zip(&runs).zip(&reference) {
+        if let Some(e) = r.failure.as_ref().or(rf.failure.as_ref()) {
+            return Err(Error::BenchRun {
+                run: format!("{l}, k0R = {k:e}"),
+                reason: e.to_string(),
+            });
+        }
+        let e = confined1d::history_errors(&r.history, &rf.history, &times(s));
+        let mut line = format!(
+            "{:<16} {:>6.0e} {:>8.3} {:>6} {:>4} {:>6} {:>8.5} {:>11.5e}",
             l,
             k,
             r.wall_seconds * 1e3,
@@ -529,29 +543,36 @@ fn bench(path: &Path, repeat: usize, set: &[(String, String)]) -> Result<()> {
             r.stats.newton_iterations,
             r.mean_f,
             r.mean_beta.unwrap_or(f64::NAN),
-            dev,
-            dev_q
         );
-        if let Some(e) = &r.failure {
-            return Err(Error::NoConvergence {
-                t: 0.0,
-                step: 0,
-                dt: 0.0,
-                dt_min: 0.0,
-                reason: format!("bench run {l} k0R={k:e} failed: {e}"),
-            });
+        for (_, err, _) in e.columns() {
+            let _ = write!(line, " {err:>8.1e}");
         }
+        worst.max_with(&e);
+        println!("{line}");
+        // The time means over [0, t_end] too (MODEL §7.2).
+        let dev_f = (r.mean_f - rf.mean_f).abs() / rf.mean_f;
+        let dev_b = match (r.mean_beta, rf.mean_beta) {
+            (Some(a), Some(b)) => (a - b).abs() / b,
+            _ => 0.0,
+        };
+        worst_means = worst_means.max(dev_f).max(dev_b);
     }
     println!(
         "total: {:.1} ms serial, {:.1} ms parallel",
         best_serial * 1e3,
         best_parallel * 1e3
     );
+    let (column, rel) = worst.worst_relative();
+    println!("largest relative error of the time means <f>, <beta>: {worst_means:.1e}");
     println!(
-        "largest relative deviation of <f>, <beta> from the reference (2401 nodes, grading 30, rtol 1e-8): {worst:.1e} ({})",
-        if worst <= BENCH_TOLERANCE { "within 1e-3: 3 significant digits" } else { "NOT converged to 3 significant digits" }
+        "largest error of a history column over the study: {rel:.1e} ({column}), J {:.1e}: {}",
+        worst.j_bottom.0,
+        if rel <= BENCH_TOLERANCE && worst.j_bottom.0 <= BENCH_J_TOLERANCE {
+            "within 0.5% (J within 2e-4)"
+        } else {
+            "NOT within 0.5% (J 2e-4) of the reference"
+        }
     );
-    println!("largest relative deviation of the peak outflow: {worst_peak:.1e} (a flux over the finest cell: use --set time.rtol=1e-4 for outflow curves)");
     Ok(())
 }
 

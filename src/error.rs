@@ -54,6 +54,8 @@ pub enum Error {
         dt_min: f64,
         reason: String,
     },
+    #[error("bench run {run} failed: {reason}")]
+    BenchRun { run: String, reason: String },
 }
 
 impl Error {
@@ -61,7 +63,7 @@ impl Error {
     /// 4 I/O error (2 is clap's usage error).
     pub fn exit_code(&self) -> i32 {
         match self {
-            Error::Compaction { .. } | Error::NoConvergence { .. } => 1,
+            Error::Compaction { .. } | Error::NoConvergence { .. } | Error::BenchRun { .. } => 1,
             Error::Case { .. } | Error::Argument { .. } | Error::Mesh { .. } => 3,
             Error::LinearSolve(_) => 1,
             Error::Io { .. } => 4,

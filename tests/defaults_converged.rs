@@ -1,61 +1,106 @@
-//! At default settings ⟨f⟩ and ⟨β⟩ are converged to 3 significant digits
-//! (relative 1e-3) for the mildest and the strongest of the paper's laws.
+//! Right at defaults (issue 7, item 1): every column of history.csv of the
+//! shipped 1D case, Darcy and Tek, is within 0.5% (J within 2e-4) of a
+//! converged run at every requested output time, including just after the
+//! end of the load ramp; and ⟨f⟩, ⟨β⟩ stay within 1e-3 for the mildest and
+//! the strongest laws of the paper's study.
+//!
+//! The converged run has 2401 nodes (15× finer top cell) and rtol = 1e-8;
+//! its own error is below 1e-5 in these columns (it agrees with a
+//! 4801-node run to that level), so the tolerances below measure the
+//! defaults, not the reference. Relative errors use the floors of
+//! `confined1d::compare` (outflow 1e-3 of its peak, pressures 1% of the load).
 
 mod common;
+use biphasic::confined1d::history_errors;
 use common::*;
 
+const TIMES: [f64; 12] = [
+    1.0, 5.0, 10.0, 10.5, 11.0, 12.0, 15.0, 20.0, 30.0, 50.0, 70.0, 100.0,
+];
+const TIMES_SET: &str = "[1.0,5.0,10.0,10.5,11.0,12.0,15.0,20.0,30.0,50.0,70.0,100.0]";
+
+pub const CONVERGED: [(&str, &str); 3] = [
+    ("discretisation.nodes", "2401"),
+    ("discretisation.grading", "1000"),
+    ("time.rtol", "1e-8"),
+];
+
 #[test]
-fn defaults_give_three_digits() {
-    for (beta, k) in [
-        ("tek", "1e-13"),
-        ("coles-hartman", "1e-13"),
-        ("jones", "1e-15"),
-    ] {
-        let d = run_ok(&paper_setup(&[
-            ("forchheimer.beta", beta),
-            ("conductivity.k0R", k),
-        ]));
-        let r = run_ok(&paper_setup(&[
-            ("forchheimer.beta", beta),
-            ("conductivity.k0R", k),
-            ("discretisation.nodes", "2401"),
-            ("discretisation.grading", "30"),
-            ("time.rtol", "1e-8"),
-        ]));
-        let df = (d.mean_f - r.mean_f).abs() / r.mean_f;
-        let db = (d.mean_beta.unwrap() - r.mean_beta.unwrap()).abs() / r.mean_beta.unwrap();
-        println!(
-            "{beta} {k}: <f> {:.5} vs {:.5} ({df:.1e}), <β> {:.5e} vs {:.5e} ({db:.1e})",
-            d.mean_f,
-            r.mean_f,
-            d.mean_beta.unwrap(),
-            r.mean_beta.unwrap()
-        );
-        assert!(df < 1e-3 && db < 1e-3, "{beta} {k}");
+fn every_history_column_is_right_at_defaults() {
+    for flow in ["darcy", "forchheimer"] {
+        for k0r in ["1e-13", "1e-14"] {
+            let base = [
+                ("model.flow", flow),
+                ("conductivity.k0R", k0r),
+                ("output.times", TIMES_SET),
+            ];
+            let d = run_ok(&paper_setup(&base));
+            let fine: Vec<_> = base.iter().chain(CONVERGED.iter()).copied().collect();
+            let r = run_ok(&paper_setup(&fine));
+            let e = history_errors(&d.history, &r.history, &TIMES);
+            let (column, worst) = e.worst_relative();
+            println!("{flow} k0R = {k0r}: {e:?}");
+            // Measured: 2.8e-4 (Darcy) and 1.7e-4 (Tek) at k0R = 1e-13; a
+            // wrong outflow (the old difference quotient over the last step)
+            // was 26% off at 100 s.
+            assert!(worst < 5e-3, "{flow} {k0r}: {column} off by {worst:.2e}");
+            assert!(
+                e.j_bottom.0 < 2e-4,
+                "{flow} {k0r}: J off by {:.2e}",
+                e.j_bottom.0
+            );
+        }
     }
 }
 
 #[test]
-fn default_outflow_peak_is_close_and_tight_rtol_is_closer() {
-    // The outflow is −d(u_top)/dt from the step's stage values; reading it
-    // off the state (a flux over the 0.6 µm top cell) was 11% off here.
-    let peak = |o: &[(&str, &str)]| {
-        run_ok(&paper_setup(o))
-            .history
-            .iter()
-            .map(|r| r.top_outflow)
-            .fold(0.0, f64::max)
-    };
-    let reference = peak(&[
-        ("discretisation.nodes", "2401"),
-        ("discretisation.grading", "30"),
-        ("time.rtol", "1e-8"),
-    ]);
-    let default = (peak(&[]) - reference).abs() / reference;
-    let tight = (peak(&[("time.rtol", "1e-4")]) - reference).abs() / reference;
-    println!(
-        "Tek, k0R = 1e-13: peak outflow error {default:.1e} at defaults, {tight:.1e} at rtol 1e-4"
-    );
-    // Measured 1.7e-2 and 2.3e-3.
-    assert!(default < 3e-2 && tight < 5e-3);
+fn answers_do_not_depend_on_the_output_times() {
+    // The issue's example: top_outflow(100) was 7.97e-7 with [10, 100],
+    // 6.66e-7 with twelve times and 2.3e-7 with [10.63, 11.22, 50, 100].
+    for flow in ["darcy", "forchheimer"] {
+        let at100 = |times: &str| {
+            let r = run_ok(&paper_setup(&[
+                ("model.flow", flow),
+                ("output.times", times),
+            ]));
+            at(&r.history, 100.0).clone()
+        };
+        let a = at100("[100.0]");
+        for times in ["[10.63,11.22,50.0,100.0]", TIMES_SET, "[10.0,100.0]"] {
+            let b = at100(times);
+            for (name, x, y) in [
+                ("top_outflow", a.top_outflow, b.top_outflow),
+                ("p_bottom", a.p_bottom, b.p_bottom),
+                ("top_displacement", a.top_displacement, b.top_displacement),
+            ] {
+                let rel = (x - y).abs() / y.abs();
+                // 0.1% (the issue's bar); measured ≤ 1.1e-4.
+                assert!(rel < 1e-3, "{flow} {times}: {name}(100) {x:e} vs {y:e}");
+            }
+        }
+    }
+}
+
+#[test]
+fn time_means_keep_three_digits() {
+    for (beta, k) in [
+        ("tek", "1e-13"),
+        ("coles-hartman", "1e-13"),
+        ("jones", "1e-15"),
+        ("coles-hartman", "1e-15"),
+    ] {
+        let base = [("forchheimer.beta", beta), ("conductivity.k0R", k)];
+        let d = run_ok(&paper_setup(&base));
+        let fine: Vec<_> = base.iter().chain(CONVERGED.iter()).copied().collect();
+        let r = run_ok(&paper_setup(&fine));
+        let df = (d.mean_f - r.mean_f).abs() / r.mean_f;
+        let db = (d.mean_beta.unwrap() - r.mean_beta.unwrap()).abs() / r.mean_beta.unwrap();
+        println!("{beta} {k}: <f> {df:.1e}, <β> {db:.1e}");
+        // 3 significant digits; measured ≤ 2.6e-4.
+        assert!(df < 1e-3 && db < 1e-3, "{beta} {k}");
+        // Coles–Hartman at 1e-15 has a front a few µm thick at 10 s: with
+        // the old grading (100) u_top(10) was 9.5% off.
+        let e = history_errors(&d.history, &r.history, &[10.0, 100.0]);
+        assert!(e.top_displacement.0 < 5e-3, "{beta} {k}: {e:?}");
+    }
 }

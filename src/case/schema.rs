@@ -205,21 +205,25 @@ pub struct Load {
 pub struct Time {
     /// end time (s)
     pub t_end: f64,
-    /// relative local error tolerance of the time integrator
-    #[serde(default = "default_rtol")]
-    pub rtol: f64,
+    /// relative local error tolerance of the time integrator; the default
+    /// depends on the model ([`DEFAULT_RTOL_1D`], [`DEFAULT_RTOL_3D`])
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rtol: Option<f64>,
     /// absolute local error tolerance (units of J, dimensionless)
     #[serde(default = "default_atol")]
     pub atol: f64,
 }
 
-/// Defaults chosen by `biphasic bench`: with these, ⟨f⟩ and ⟨β⟩ of all
-/// 20 runs of the paper's study agree with a 2401-node, rtol = 1e-8
-/// reference to a relative 1e-3 (the time error is ~1e-5 of that; the rest
-/// is the top boundary layer of the strongest β laws).
-pub fn default_rtol() -> f64 {
-    1e-3
-}
+/// The 1D column's default, chosen by measurement (`biphasic bench`, and
+/// `tests/defaults_converged.rs`): with the strain-and-pressure error test
+/// of the column, every history column of the paper's case at γ = 0.2 to
+/// 4 kg, Darcy and Tek, is within 2.2e-3 of a 641-node, rtol = 1e-8 run at
+/// every output time (the outflow, worst, just after the ramp at γ = 2),
+/// and u_top, p_bottom within 6e-4; at 1e-4 the outflow was 3.7% off at
+/// γ = 2 and at 3e-5 1.3% at γ = 4. It costs ~95 steps for the paper's case.
+pub const DEFAULT_RTOL_1D: f64 = 1e-5;
+/// The 3D solver's default (BDF2; see `physics::stepping`).
+pub const DEFAULT_RTOL_3D: f64 = 1e-3;
 pub fn default_atol() -> f64 {
     1e-8
 }
@@ -252,10 +256,15 @@ pub fn default_nodes() -> usize {
     161
 }
 /// Default grading of the conservative scheme: fine cells at the drained
-/// top, where the consolidation front starts. Much stronger grading makes
-/// the top outflow (a flux over the smallest cell) sensitive to the
-/// integrator's error in J.
-pub const DEFAULT_GRADING: f64 = 100.0;
+/// top, where the consolidation front starts (top cell 0.06 µm of 2 mm
+/// with 161 nodes). Chosen by `biphasic bench`: at 100, Coles–Hartman at
+/// k0R = 1e-15, whose front at 10 s is a few µm thick, had u_top 9.5% off;
+/// at 1000 it is 0.28% off, and the coarser bottom cells keep every other
+/// column of the study within 5e-3 (at 3000, mean_f of Coles–Hartman at
+/// 1e-13 drifted to 7.5e-3). The outflow reads the state's top-face flux,
+/// so the integrator's error test on the pore pressure (not only on J) is
+/// what makes a fine top cell safe.
+pub const DEFAULT_GRADING: f64 = 1000.0;
 
 impl Default for Discretisation {
     fn default() -> Self {

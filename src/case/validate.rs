@@ -368,12 +368,9 @@ impl Case {
         let load = self.load_curve(c)?;
         let t = &self.time;
         let t_end = c.positive("time.t_end", t.t_end, "s")?;
-        c.check(
-            "time.rtol",
-            t.rtol,
-            t.rtol > 0.0 && t.rtol <= 0.1,
-            "in (0, 0.1]",
-        )?;
+        if let Some(rtol) = t.rtol {
+            c.check("time.rtol", rtol, rtol > 0.0 && rtol <= 0.1, "in (0, 0.1]")?;
+        }
         c.positive("time.atol", t.atol, "units of J")?;
         for (i, &ot) in self.output.times.iter().enumerate() {
             c.check(
@@ -439,7 +436,7 @@ impl Case {
             grading,
             scheme: d.scheme,
             t_end: common.t_end,
-            rtol: self.time.rtol,
+            rtol: self.time.rtol.unwrap_or(DEFAULT_RTOL_1D),
             atol: self.time.atol,
             output_times: self.output.times.clone(),
         })
@@ -682,7 +679,7 @@ impl Case {
             boundaries,
             controls: Controls {
                 t_end,
-                rtol: self.time.rtol,
+                rtol: self.time.rtol.unwrap_or(DEFAULT_RTOL_3D),
                 atol: self.time.atol,
                 dt_initial,
                 dt_max,

@@ -5,7 +5,7 @@ use super::run::Scheme;
 use crate::load::LoadCurve;
 use crate::material::Mixture;
 use crate::solver::tridiagonal::{ShiftedLu, Tridiagonal};
-use crate::solver::{StepFailure, StiffProblem};
+use crate::solver::{Options, StepFailure, StiffProblem};
 use nalgebra::Vector3;
 
 /// A flux between nodes `l` and `r`: `Q(J*, H)` with `J* = wl J_l + wr J_r`,
@@ -21,14 +21,6 @@ struct Face {
     k0R: f64,
     cl: f64,
     cr: f64,
-}
-
-/// Stage quantities (see [`ColumnModel::stage_values`]).
-#[derive(Clone, Copy, Debug)]
-pub struct StageValues {
-    pub mean_f: f64,
-    pub mean_beta: Option<f64>,
-    pub top_displacement: f64,
 }
 
 /// Everything about the column that does not change during a run.
@@ -303,6 +295,17 @@ impl ColumnModel {
         g
     }
 
+    /// `Psc` and `dPsc/dJ` [45] at the nodes whose strains ε = J − 1 are `eps`.
+    fn nodal_stress_eps(&self, eps: &[f64], P: &mut Vec<f64>, dP: &mut Vec<f64>) {
+        P.clear();
+        dP.clear();
+        for &e in eps {
+            let (p, d) = self.mixture.solid.uniaxial_stress(1.0 + e);
+            P.push(p);
+            dP.push(d);
+        }
+    }
+
     /// `Psc` and `dPsc/dJ` at every node [45].
     fn nodal_stress(&self, J: &[f64], P: &mut Vec<f64>, dP: &mut Vec<f64>) {
         P.clear();
@@ -312,36 +315,6 @@ impl ColumnModel {
             P.push(p);
             dP.push(d);
         }
-    }
-
-    /// What the run integrates or differentiates at each stage: the space
-    /// means of f and β, and the top displacement.
-    pub fn stage_values(&self, t: f64, y: &[f64]) -> Result<StageValues, StepFailure> {
-        let mut J = Vec::with_capacity(y.len() + 1);
-        self.full(y, self.top_j(t)?, &mut J)?;
-        let (mut P, mut dP) = (Vec::new(), Vec::new());
-        self.nodal_stress(&J, &mut P, &mut dP);
-        let grad = self.nodal_gradient(&P);
-        let (mut sf, mut sb, mut darcy) = (0.0, 0.0, true);
-        for j in 0..J.len() {
-            let q = self.mixture.flux_uniaxial(J[j], grad[j], self.k0R_node[j]);
-            sf += self.weights[j] * q.f;
-            if let Some(b) = q.beta {
-                sb += self.weights[j] * b;
-                darcy = false;
-            }
-        }
-        let length = self.length();
-        Ok(StageValues {
-            mean_f: sf / length,
-            mean_beta: if darcy { None } else { Some(sb / length) },
-            // u_Z(L) = ∫ (J − 1) dZ, by the same trapezoid rule as ζ
-            top_displacement: J
-                .iter()
-                .zip(&self.weights)
-                .map(|(j, w)| (j - 1.0) * w)
-                .sum(),
-        })
     }
 
     /// Every reported quantity at `(t, y)`.
@@ -419,6 +392,9 @@ pub(crate) struct ColumnOde<'a> {
     jac: Tridiagonal,
     lu: ShiftedLu,
     scratch: Vec<f64>,
+    /// The last `(t, J_top(t))`: every Newton iteration of a stage asks
+    /// for the same t, and each answer is a scalar Newton solve.
+    top: Option<(f64, f64)>,
 }
 
 impl<'a> ColumnOde<'a> {
@@ -432,6 +408,18 @@ impl<'a> ColumnOde<'a> {
             jac: Tridiagonal::zeros(n),
             lu: ShiftedLu::default(),
             scratch: vec![0.0; n],
+            top: None,
+        }
+    }
+
+    fn top_j(&mut self, t: f64) -> Result<f64, StepFailure> {
+        match self.top {
+            Some((tt, j)) if tt == t => Ok(j),
+            _ => {
+                let j = self.model.top_j(t)?;
+                self.top = Some((t, j));
+                Ok(j)
+            }
         }
     }
 }
@@ -442,7 +430,7 @@ impl StiffProblem for ColumnOde<'_> {
     }
 
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), StepFailure> {
-        let top = self.model.top_j(t)?;
+        let top = self.top_j(t)?;
         self.model.full(y, top, &mut self.J)?;
         self.model
             .assemble(&self.J, &mut self.P, &mut self.dP, dy, None);
@@ -450,7 +438,7 @@ impl StiffProblem for ColumnOde<'_> {
     }
 
     fn prepare(&mut self, t: f64, y: &[f64], c: f64) -> Result<(), StepFailure> {
-        let top = self.model.top_j(t)?;
+        let top = self.top_j(t)?;
         self.model.full(y, top, &mut self.J)?;
         self.model.assemble(
             &self.J,
@@ -466,6 +454,34 @@ impl StiffProblem for ColumnOde<'_> {
 
     fn solve(&self, b: &mut [f64]) {
         self.lu.solve(b)
+    }
+
+    /// DESIGN: the error is measured both on the strain ε = J − 1 and on
+    /// the pore pressure p = Psc(J) − T̄ [56b], and each node takes the
+    /// stricter of the two weights (like the 3D solver's separate u and p
+    /// norms). The strain test alone allows an error of rtol·|ε| ≈ 2e-4 in
+    /// J per step however close the column is to its drained state, while
+    /// what users read late in a run (p, the outflow) is the *departure*
+    /// from that state: at γ = 2 kg, p_bottom(100 s) came out −13 kPa
+    /// against a converged +87 Pa. The pressure test asks for rtol relative
+    /// to the largest pore pressure in the column, floored at 1% of the
+    /// load (below that a pressure is reported relative to the load).
+    fn error_weights(&mut self, t: f64, y0: &[f64], y1: &[f64], o: &Options, w: &mut [f64]) {
+        let solid = &self.model.mixture.solid;
+        let load = self.model.load.traction(t);
+        // Psc and its slope at the new state, once per node (this runs
+        // once per step; the old state's pressures would change p_max by
+        // one step's worth and cost as much again).
+        self.model.nodal_stress_eps(y1, &mut self.P, &mut self.dP);
+        let p_max = self
+            .P
+            .iter()
+            .fold(0.01 * load.abs(), |m, &p| m.max((p - load).abs()));
+        let p_weight = o.atol * solid.hm() + o.rtol * p_max;
+        for (i, w) in w.iter_mut().enumerate() {
+            let strain = o.atol + o.rtol * y0[i].abs().max(y1[i].abs());
+            *w = strain.min(p_weight / self.dP[i].abs().max(f64::MIN_POSITIVE));
+        }
     }
 }
 

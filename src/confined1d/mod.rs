@@ -17,11 +17,19 @@
 //! - `paper`: the scheme [57]–[59], `D_j = f_j k0_j/J_j` at node j with f_j
 //!   from the backward difference, a ghost node mirroring J at the bottom,
 //!   uniform nodes; first order.
+//!
+//! The outflow `top_outflow` is the discrete flux balance of the top
+//! half-cell (conservative) or [46] at the top node (paper), from the state
+//! at that instant; the integrator's error test on both strain and pore
+//! pressure (see `ColumnOde::error_weights`) keeps that state, and so the
+//! flux, converged at every output time.
 
 mod column;
+pub mod compare;
 mod grid;
 mod run;
 
-pub use column::{ColumnModel, Snapshot, StageValues};
+pub use column::{ColumnModel, Snapshot};
+pub use compare::{history_errors, HistoryErrors};
 pub use grid::graded_nodes;
 pub use run::{nodes_of, run, steady_j, HistoryRow, Profile, Run, Scheme, Setup};

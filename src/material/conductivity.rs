@@ -156,6 +156,11 @@ impl Conductivity {
 /// closed form `k_eq² = k0² + (2/3) k0 k1 I1 + (1/3) k1² (I1² − 2 I2)`,
 /// with the partials `(∂/∂k0, ∂/∂k1, ∂/∂I1, ∂/∂I2)`.
 pub fn equivalent(k0: f64, k1: f64, I1: f64, I2: f64) -> (f64, [f64; 4]) {
+    if k1 == 0.0 {
+        // The isotropic law [30]: k_eq = k0 exactly (the hot path of the
+        // 1D column, and of every case without k1R).
+        return (k0, [1.0, I1 / 3.0, 0.0, 0.0]);
+    }
     let q = k0 * k0 + (2.0 / 3.0) * k0 * k1 * I1 + (1.0 / 3.0) * k1 * k1 * (I1 * I1 - 2.0 * I2);
     let keq = q.sqrt();
     let h = 0.5 / keq;

@@ -19,8 +19,19 @@ pub trait StiffProblem {
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), StepFailure>;
     /// Evaluate `∂f/∂y` at `(t, y)` and factor `I − c ∂f/∂y`.
     fn prepare(&mut self, t: f64, y: &[f64], c: f64) -> Result<(), StepFailure>;
+
     /// Overwrite `b` with `(I − c ∂f/∂y)⁻¹ b`, using the last `prepare`.
     fn solve(&self, b: &mut [f64]);
+    /// Per-component error weights for a step from `y0` to `y1` at time
+    /// `t`: an error `e` is acceptable where `|e_i| ≤ w_i`. The default is
+    /// the usual mixed test `atol + rtol·max(|y0_i|, |y1_i|)`; a problem
+    /// overrides it to control a quantity that matters more than `y` itself.
+    fn error_weights(&mut self, t: f64, y0: &[f64], y1: &[f64], o: &Options, w: &mut [f64]) {
+        let _ = t;
+        for (w, (a, b)) in w.iter_mut().zip(y0.iter().zip(y1)) {
+            *w = o.atol + o.rtol * a.abs().max(b.abs());
+        }
+    }
 }
 
 /// Why a step could not be completed; the step is retried smaller.
@@ -96,6 +107,7 @@ pub struct StepView<'a> {
 }
 
 const S: usize = 4;
+const NEWTON_TOL: f64 = 0.1;
 const GAMMA: f64 = 1767732205903.0 / 4055673282236.0;
 
 /// Kennedy & Carpenter (2003), ESDIRK3(2)4L[2]SA: `(c, A, b, b̂)`.
@@ -127,23 +139,52 @@ pub fn tableau() -> ([f64; S], [[f64; S]; S], [f64; S], [f64; S]) {
     (c, a, b, bhat)
 }
 
-fn weighted_rms(v: &[f64], y0: &[f64], y1: &[f64], o: &Options) -> f64 {
+/// `y += a x`.
+fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
+    for (y, x) in y.iter_mut().zip(x) {
+        *y += a * x;
+    }
+}
+
+fn weighted_rms(v: &[f64], w: &[f64]) -> f64 {
     let n = v.len() as f64;
-    let s: f64 = v
-        .iter()
-        .zip(y0.iter().zip(y1))
-        .map(|(e, (a, b))| {
-            let w = o.atol + o.rtol * a.abs().max(b.abs());
-            (e / w).powi(2)
-        })
-        .sum();
+    let s: f64 = v.iter().zip(w).map(|(e, w)| (e / w).powi(2)).sum();
     (s / n).sqrt()
 }
 
+/// Scratch space of one integration: stage values, stage derivatives and
+/// the vectors of the Newton iteration.
+struct Workspace {
+    k: Vec<Vec<f64>>,
+    stages: Vec<Vec<f64>>,
+    z: Vec<f64>,
+    r: Vec<f64>,
+    fy: Vec<f64>,
+    w: Vec<f64>,
+    /// The last contraction rate of Newton's iteration, carried from stage
+    /// to stage and step to step (Hairer & Wanner's θ).
+    rate: f64,
+    /// The state one step back and that step's length, for the stage
+    /// predictor; `None` at the start.
+    previous: Option<(Vec<f64>, f64)>,
+    /// Whether `w` holds weights for the current state.
+    weights_current: bool,
+}
+
+/// Consecutive rejected attempts of one step before the run gives up. With
+/// the step cut 4× per failed solve and ≥ 1.1× per failed error test, this
+/// is far more than reaching `h_min` from any sane step needs, so it only
+/// stops an input that keeps failing at a step the controller cannot shrink.
+pub const MAX_CONSECUTIVE_REJECTIONS: usize = 60;
+
 /// Integrate from `(t0, y0)` through the sorted `stops` (the last is the end
-/// time). `observe` is called after every accepted step. On success returns
-/// the final state; on failure the time, step size and reason of the last
-/// failure, so the caller can report them.
+/// time). A stop is stepped onto exactly, and the step after it is the
+/// controller's, not a restart: on the column, restarting at `h_initial`
+/// after the end of the load ramp changed no reported value by more than
+/// 1e-5 (relative) at any output time, for 7 more steps. `observe` is
+/// called after every accepted step. On success
+/// returns the final state; on failure the time, step size and reason of
+/// the last failure, so the caller can report them.
 pub fn integrate<P: StiffProblem>(
     problem: &mut P,
     t0: f64,
@@ -157,49 +198,42 @@ pub fn integrate<P: StiffProblem>(
     let n = problem.dim();
     let mut t = t0;
     let mut y = y0.to_vec();
-    let mut k: Vec<Vec<f64>> = vec![vec![0.0; n]; S];
-    let mut stages: Vec<Vec<f64>> = vec![vec![0.0; n]; S];
-    let mut z = vec![0.0; n];
-    let mut r = vec![0.0; n];
-    let mut fy = vec![0.0; n];
+    let mut ws = Workspace {
+        k: vec![vec![0.0; n]; S],
+        stages: vec![vec![0.0; n]; S],
+        z: vec![0.0; n],
+        r: vec![0.0; n],
+        fy: vec![0.0; n],
+        w: vec![0.0; n],
+        rate: 0.5,
+        previous: None,
+        weights_current: false,
+    };
     let mut h = options.h_initial.min(options.h_max);
     let mut fsal_valid = false;
-    let mut last_rejected = false;
+    let mut rejections = 0usize;
 
     for &stop in stops {
         while t < stop {
             if !fsal_valid {
                 stats.rhs_evaluations += 1;
-                problem.rhs(t, &y, &mut k[0]).map_err(|e| (t, h, e))?;
+                problem.rhs(t, &y, &mut ws.k[0]).map_err(|e| (t, h, e))?;
                 fsal_valid = true;
             }
             let (h_step, hit) = super::schedule::step_toward(t, stop, h);
-
-            match attempt(
-                problem,
-                t,
-                h_step,
-                &y,
-                &c,
-                &a,
-                options,
-                stats,
-                &mut k,
-                &mut stages,
-                &mut z,
-                &mut r,
-                &mut fy,
-            ) {
+            let outcome = attempt(problem, t, h_step, &y, &c, &a, options, stats, &mut ws);
+            let failure = match outcome {
                 Ok(()) => {
                     // Embedded error estimate: h Σ (b_i − b̂_i) k_i.
-                    for i in 0..n {
-                        let mut e = 0.0;
-                        for j in 0..S {
-                            e += (b[j] - bhat[j]) * k[j][i];
-                        }
-                        r[i] = h_step * e;
+                    ws.r.iter_mut().for_each(|v| *v = 0.0);
+                    for j in 0..S {
+                        axpy(h_step * (b[j] - bhat[j]), &ws.k[j], &mut ws.r);
                     }
-                    let err = weighted_rms(&r, &y, &stages[S - 1], options);
+                    problem.error_weights(t + h_step, &y, &ws.stages[S - 1], options, &mut ws.w);
+                    let err = weighted_rms(&ws.r, &ws.w);
+                    // On acceptance these are the weights at the new state;
+                    // on rejection the step restarts from the old one.
+                    ws.weights_current = err <= 1.0;
                     // Elementary controller for an embedded order of 2.
                     let factor = if err > 0.0 {
                         0.9 * err.powf(-1.0 / 3.0)
@@ -212,17 +246,20 @@ pub fn integrate<P: StiffProblem>(
                         observe(&StepView {
                             t_start: t,
                             h: h_step,
-                            stages: &stages,
+                            stages: &ws.stages,
                             c: &c,
                             b: &b,
                             at_stop: hit,
                         });
                         t = t_new;
-                        y.copy_from_slice(&stages[S - 1]);
+                        let mut old = ws.previous.take().map_or_else(|| y.clone(), |p| p.0);
+                        old.copy_from_slice(&y);
+                        ws.previous = Some((old, h_step));
+                        y.copy_from_slice(&ws.stages[S - 1]);
                         // Stiffly accurate: the last stage derivative is f(t_new, y_new).
-                        let (first, rest) = k.split_at_mut(1);
+                        let (first, rest) = ws.k.split_at_mut(1);
                         first[0].copy_from_slice(&rest[S - 2]);
-                        let grow = if last_rejected {
+                        let grow = if rejections > 0 {
                             factor.min(1.0)
                         } else {
                             factor.min(5.0)
@@ -234,28 +271,23 @@ pub fn integrate<P: StiffProblem>(
                             h_step
                         };
                         h = (base * grow.max(0.2)).min(options.h_max);
-                        last_rejected = false;
-                    } else {
-                        stats.rejected_steps += 1;
-                        h = h_step * factor.clamp(0.1, 0.9);
-                        last_rejected = true;
+                        rejections = 0;
+                        continue;
                     }
+                    h = h_step * factor.clamp(0.1, 0.9);
+                    StepFailure::Numerical(format!(
+                        "the local error test keeps failing (error {err:.2e} of the tolerance)"
+                    ))
                 }
                 Err(failure) => {
-                    stats.rejected_steps += 1;
                     h = h_step * 0.25;
-                    last_rejected = true;
-                    if h < options.h_min {
-                        return Err((t, h, failure));
-                    }
+                    failure
                 }
-            }
-            if h < options.h_min {
-                return Err((
-                    t,
-                    h,
-                    StepFailure::Numerical("local error test keeps failing".into()),
-                ));
+            };
+            stats.rejected_steps += 1;
+            rejections += 1;
+            if h < options.h_min || rejections >= MAX_CONSECUTIVE_REJECTIONS {
+                return Err((t, h, failure));
             }
         }
     }
@@ -263,6 +295,13 @@ pub fn integrate<P: StiffProblem>(
 }
 
 /// One step of size `h` from `(t, y)`: the stage values and derivatives.
+///
+/// Simplified Newton with the matrix `I − hγ ∂f/∂y` taken at the step's
+/// start. When a stage's iteration stalls, the matrix is re-evaluated once
+/// at the current iterate before the step is given up: on quasi-static
+/// columns (large k0R, hγ‖∂f/∂y‖ ≫ 1) each stage is a nonlinear steady
+/// solve, and with Forchheimer's √|H| flux the start-of-step matrix is too
+/// far off for any step the error test would accept.
 #[allow(clippy::too_many_arguments)]
 fn attempt<P: StiffProblem>(
     problem: &mut P,
@@ -273,77 +312,133 @@ fn attempt<P: StiffProblem>(
     a: &[[f64; S]; S],
     o: &Options,
     stats: &mut Stats,
-    k: &mut [Vec<f64>],
-    stages: &mut [Vec<f64>],
-    z: &mut [f64],
-    r: &mut [f64],
-    fy: &mut [f64],
+    ws: &mut Workspace,
 ) -> Result<(), StepFailure> {
     let n = y.len();
     let hg = h * GAMMA;
+    // DESIGN: ∂f/∂y is evaluated afresh for every step. Keeping it while
+    // Newton contracts fast (RADAU5's rule) was measured on the paper's
+    // study: 15% more Newton iterations ate the saved Jacobians.
     stats.jacobians += 1;
     problem.prepare(t, y, hg)?;
-    stages[0].copy_from_slice(y);
+    // Newton's test uses the weights of the last accepted step, which
+    // ended at this `y` (computed afresh only at the start).
+    if !ws.weights_current {
+        problem.error_weights(t, y, y, o, &mut ws.w);
+        ws.weights_current = true;
+    }
+    ws.stages[0].copy_from_slice(y);
     for i in 1..S {
         let ti = t + c[i] * h;
-        // Z_i = y + h Σ_{j<i} a_ij k_j; guess Y_i = Z_i + hγ k_{i−1}.
-        for m in 0..n {
-            let mut s = 0.0;
-            for j in 0..i {
-                s += a[i][j] * k[j][m];
-            }
-            z[m] = y[m] + h * s;
-            stages[i][m] = z[m] + hg * k[i - 1][m];
+        // Z_i = y + h Σ_{j<i} a_ij k_j. The guess for Y_i is the quadratic
+        // through the last two states with the slope f(t, y) at the newer
+        // (an O(h³) guess, so most stages need one Newton update), or
+        // Z_i + hγ k_{i−1} when there is no smooth past.
+        let s_i = c[i] * h;
+        ws.z.copy_from_slice(y);
+        for j in 0..i {
+            axpy(h * a[i][j], &ws.k[j], &mut ws.z);
         }
-        let mut previous = f64::INFINITY;
-        let mut converged = false;
-        for it in 0..o.max_newton {
-            stats.newton_iterations += 1;
-            stats.rhs_evaluations += 1;
-            problem.rhs(ti, &stages[i], fy)?;
-            for m in 0..n {
-                r[m] = -(stages[i][m] - z[m] - hg * fy[m]);
+        let (stage, z) = (&mut ws.stages[i], &ws.z);
+        match &ws.previous {
+            Some((y_old, hp)) => {
+                let k0 = &ws.k[0];
+                for m in 0..n {
+                    let curv = (y_old[m] - y[m] + hp * k0[m]) / (hp * hp);
+                    stage[m] = y[m] + s_i * k0[m] + curv * s_i * s_i;
+                }
             }
-            problem.solve(r);
-            for m in 0..n {
-                stages[i][m] += r[m];
+            None => {
+                stage.copy_from_slice(z);
+                axpy(hg, &ws.k[i - 1], stage);
             }
-            if r.iter().any(|x| !x.is_finite()) {
-                return Err(StepFailure::Numerical(format!(
-                    "non-finite Newton update in stage {i}"
-                )));
+        }
+        let mut refreshed = false;
+        loop {
+            match newton_stage(problem, ti, hg, i, o, stats, ws) {
+                Ok(()) => break,
+                Err(e) if refreshed => return Err(e),
+                Err(_) => {
+                    refreshed = true;
+                    stats.jacobians += 1;
+                    let (stages, fresh) = (&ws.stages[i], &ws.z);
+                    // Restart from the predictor if the iterate went bad.
+                    let at = if stages.iter().all(|v| v.is_finite()) {
+                        stages.clone()
+                    } else {
+                        fresh.clone()
+                    };
+                    problem.prepare(ti, &at, hg)?;
+                    ws.stages[i].copy_from_slice(&at);
+                }
             }
-            let norm = weighted_rms(r, y, &stages[i], o);
+        }
+        for m in 0..n {
+            ws.k[i][m] = (ws.stages[i][m] - ws.z[m]) / hg;
+        }
+    }
+    Ok(())
+}
+
+/// Newton's iteration for stage `i`: `Y − Z − hγ f(t_i, Y) = 0`, from the
+/// guess in `ws.stages[i]`.
+fn newton_stage<P: StiffProblem>(
+    problem: &mut P,
+    ti: f64,
+    hg: f64,
+    i: usize,
+    o: &Options,
+    stats: &mut Stats,
+    ws: &mut Workspace,
+) -> Result<(), StepFailure> {
+    let n = ws.z.len();
+    let mut previous = f64::INFINITY;
+    for it in 0..o.max_newton {
+        stats.newton_iterations += 1;
+        stats.rhs_evaluations += 1;
+        problem.rhs(ti, &ws.stages[i], &mut ws.fy)?;
+        for m in 0..n {
+            ws.r[m] = -(ws.stages[i][m] - ws.z[m] - hg * ws.fy[m]);
+        }
+        problem.solve(&mut ws.r);
+        if ws.r.iter().any(|x| !x.is_finite()) {
+            return Err(StepFailure::Numerical(format!(
+                "non-finite Newton update in stage {i}"
+            )));
+        }
+        for m in 0..n {
+            ws.stages[i][m] += ws.r[m];
+        }
+        let norm = weighted_rms(&ws.r, &ws.w);
+        if it > 0 {
             let rate = norm / previous;
-            if it > 0 && rate >= 0.9 {
+            if rate >= 0.9 {
                 return Err(StepFailure::Numerical(format!(
                     "Newton diverging in stage {i} (rate {rate:.2})"
                 )));
             }
-            // Stop when the remaining error, ≈ rate/(1−rate)·|Δ|, is far
-            // below the local error tolerance.
-            let remaining = if it == 0 {
-                norm
-            } else {
-                rate / (1.0 - rate) * norm
-            };
-            if remaining < 0.1 || norm < 1e-10 {
-                converged = true;
-                break;
+            ws.rate = rate.max(1e-3);
+        }
+        // Stop when the remaining error, ≈ θ/(1−θ)·|Δ|, is far below the
+        // local error tolerance. On the first iteration θ is the rate seen
+        // last (Hairer & Wanner, Solving ODEs II, §IV.8): when the iteration
+        // contracts fast, one update is enough, which halves the cost of a
+        // step on the column.
+        let remaining = ws.rate / (1.0 - ws.rate) * norm;
+        if remaining < NEWTON_TOL || norm < 1e-10 {
+            if it == 0 {
+                // Let θ drift back up (θ^0.8, as Hairer's codes do), so an
+                // old small rate is re-measured rather than trusted forever.
+                ws.rate = ws.rate.powf(0.8);
             }
-            previous = norm;
+            return Ok(());
         }
-        if !converged {
-            return Err(StepFailure::Numerical(format!(
-                "Newton did not converge in {} iterations in stage {i}",
-                o.max_newton
-            )));
-        }
-        for m in 0..n {
-            k[i][m] = (stages[i][m] - z[m]) / hg;
-        }
+        previous = norm;
     }
-    Ok(())
+    Err(StepFailure::Numerical(format!(
+        "Newton did not converge in {} iterations in stage {i}",
+        o.max_newton
+    )))
 }
 
 #[cfg(test)]
@@ -410,6 +505,7 @@ mod tests {
             self.c = c;
             Ok(())
         }
+
         fn solve(&self, b: &mut [f64]) {
             b[0] /= 1.0 + self.c * self.lambda;
         }
