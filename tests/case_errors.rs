@@ -243,4 +243,28 @@ fn table_loads_and_curves() {
     );
     let e = with_load("kind = \"table\"");
     assert!(e.contains("load.points: missing"), "{e}");
+    // A change faster than any time step: its outflow was reported as
+    // 1e292 m/s before this was refused.
+    let e = with_load("kind = \"table\"\npoints = [[0.0, 0.0], [1e-300, -1e5]]");
+    assert!(
+        e.contains("load.points[1]") && e.contains("no time step resolves"),
+        "{e}"
+    );
+}
+
+#[test]
+fn unresolvable_ramps() {
+    expect(
+        &[("load.t_ramp", "1e-300")],
+        "load.t_ramp",
+        "no time step resolves",
+    );
+    // 1e-7·t_end is the shortest; 1e-3 s of a 100 s run is fine.
+    assert!(parse_case(
+        PAPER,
+        Path::new("x.toml"),
+        &[("load.t_ramp".into(), "1e-3".into())]
+    )
+    .and_then(|c| c.setup(Path::new("x.toml")))
+    .is_ok());
 }

@@ -253,17 +253,20 @@ fn default_scheme() -> crate::confined1d::Scheme {
     crate::confined1d::Scheme::Conservative
 }
 pub fn default_nodes() -> usize {
-    161
+    DEFAULT_NODES
 }
+pub const DEFAULT_NODES: usize = 161;
 /// Default grading of the conservative scheme: fine cells at the drained
-/// top, where the consolidation front starts (top cell 0.06 µm of 2 mm
+/// top, where the consolidation front starts (top cell 88 nm of 2 mm
 /// with 161 nodes). Chosen by `biphasic bench`: at 100, Coles–Hartman at
 /// k0R = 1e-15, whose front at 10 s is a few µm thick, had u_top 9.5% off;
 /// at 1000 it is 0.28% off, and the coarser bottom cells keep every other
 /// column of the study within 5e-3 (at 3000, mean_f of Coles–Hartman at
 /// 1e-13 drifted to 7.5e-3). The outflow reads the state's top-face flux,
 /// so the integrator's error test on the pore pressure (not only on J) is
-/// what makes a fine top cell safe.
+/// what makes a fine top cell safe. With more nodes than
+/// [`DEFAULT_NODES`] the default eases off so that the top cell stays at
+/// its 161-node size (see `confined1d::default_grading`).
 pub const DEFAULT_GRADING: f64 = 1000.0;
 
 impl Default for Discretisation {

@@ -280,6 +280,7 @@ impl Case {
             LoadKind::RampHold => {
                 c.absent("load.points", &l.points, "by a ramp-hold load")?;
                 let t_ramp = c.positive("load.t_ramp", l.t_ramp.unwrap_or(f64::NAN), "s")?;
+                resolvable_ramp(c, "load.t_ramp", t_ramp, self.time.t_end)?;
                 match (l.gamma, l.traction) {
                     (Some(gamma), None) => {
                         let gamma = c.check("load.gamma", gamma, gamma >= 0.0, ">= 0 (kg)")?;
@@ -318,7 +319,7 @@ impl Case {
                 c.absent("load.gamma", &l.gamma, "by a table load")?;
                 c.absent("load.traction", &l.traction, "by a table load")?;
                 c.absent("load.t_ramp", &l.t_ramp, "by a table load")?;
-                table_curve(c, "load.points", &l.points, "traction")
+                table_curve(c, "load.points", &l.points, "traction", self.time.t_end)
             }
         }
     }
@@ -419,7 +420,9 @@ impl Case {
             }
             (Scheme::Paper, _) => 1.0,
             (Scheme::Conservative, g) => {
-                let g = g.unwrap_or(DEFAULT_GRADING);
+                let g = g.unwrap_or_else(|| {
+                    crate::confined1d::default_grading(d.nodes, DEFAULT_GRADING, DEFAULT_NODES)
+                });
                 c.check(
                     "discretisation.grading",
                     g,
@@ -718,6 +721,7 @@ impl Case {
                     input.t_ramp.unwrap_or(f64::NAN),
                     "s",
                 )?;
+                resolvable_ramp(c, &format!("{key}.t_ramp"), t_ramp, self.time.t_end)?;
                 Ok(LoadCurve::RampHold { peak: 1.0, t_ramp })
             }
             LoadKind::Step => {
@@ -727,7 +731,13 @@ impl Case {
             }
             LoadKind::Table => {
                 c.absent(&format!("{key}.t_ramp"), &input.t_ramp, "by a table curve")?;
-                table_curve(c, &format!("{key}.points"), &input.points, "factor")
+                table_curve(
+                    c,
+                    &format!("{key}.points"),
+                    &input.points,
+                    "factor",
+                    self.time.t_end,
+                )
             }
         }
     }
@@ -761,13 +771,35 @@ fn plane_normal(
     normal.ok_or_else(|| "has no faces".to_string())
 }
 
+/// The shortest table segment, relative to t_end: a thousand times the
+/// smallest step either integrator takes (1e-12 and 1e-10 of t_end), so a
+/// segment is always resolved by steps the error test can judge.
+pub const MIN_SEGMENT: f64 = 1e-7;
+
+/// A ramp no time step can resolve is refused (see [`MIN_SEGMENT`]).
+fn resolvable_ramp(c: &Checker, key: &str, t_ramp: f64, t_end: f64) -> Result<()> {
+    if t_ramp < MIN_SEGMENT * t_end {
+        return c.fail(
+            key,
+            format!(
+                "{t_ramp:e} s is below {MIN_SEGMENT:e}·t_end = {:.3e} s: no time step resolves a ramp \
+                 that fast; use a longer ramp, or kind = \"step\" for a jump at t = 0",
+                MIN_SEGMENT * t_end
+            ),
+        );
+    }
+    Ok(())
+}
+
 /// A piecewise-linear curve from `[[t, value], …]`: at least two points,
-/// from t = 0, finite, with strictly increasing times.
+/// from t = 0, finite, with strictly increasing times at least
+/// [`MIN_SEGMENT`]·t_end apart.
 fn table_curve(
     c: &Checker,
     key: &str,
     points: &Option<Vec<[f64; 2]>>,
     what: &str,
+    t_end: f64,
 ) -> Result<LoadCurve> {
     let Some(points) = points else {
         return c.fail(key, format!("missing: [[t, {what}], …]"));
@@ -787,6 +819,19 @@ fn table_curve(
         }
         if i > 0 && !(p[0] > points[i - 1][0]) {
             return c.fail(&format!("{key}[{i}]"), "times must be strictly increasing");
+        }
+        let gap = p[0] - points.get(i.wrapping_sub(1)).map_or(p[0], |q| q[0]);
+        if i > 0 && gap < MIN_SEGMENT * t_end {
+            return c.fail(
+                &format!("{key}[{i}]"),
+                format!(
+                    "t = {:e} s is only {gap:.3e} s after the previous point, below {MIN_SEGMENT:e}·t_end = {:.3e} s: \
+                     no time step resolves a change that fast (the outflow during it is effectively infinite); \
+                     spread the change over a longer time, or use kind = \"step\" for a jump at t = 0",
+                    p[0],
+                    MIN_SEGMENT * t_end
+                ),
+            );
         }
     }
     Ok(LoadCurve::Table {

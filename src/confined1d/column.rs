@@ -395,6 +395,10 @@ pub(crate) struct ColumnOde<'a> {
     /// The last `(t, J_top(t))`: every Newton iteration of a stage asks
     /// for the same t, and each answer is a scalar Newton solve.
     top: Option<(f64, f64)>,
+    /// The largest |p| (Pa) of the column at an accepted state, and at the
+    /// state last given to `error_weights`.
+    peak_p: f64,
+    trial_p_max: f64,
 }
 
 impl<'a> ColumnOde<'a> {
@@ -409,6 +413,8 @@ impl<'a> ColumnOde<'a> {
             lu: ShiftedLu::default(),
             scratch: vec![0.0; n],
             top: None,
+            peak_p: 0.0,
+            trial_p_max: 0.0,
         }
     }
 
@@ -464,8 +470,16 @@ impl StiffProblem for ColumnOde<'_> {
     /// what users read late in a run (p, the outflow) is the *departure*
     /// from that state: at γ = 2 kg, p_bottom(100 s) came out −13 kPa
     /// against a converged +87 Pa. The pressure test asks for rtol relative
-    /// to the largest pore pressure in the column, floored at 1% of the
-    /// load (below that a pressure is reported relative to the load).
+    /// to the largest pore pressure in the column now, floored at 1% of the
+    /// largest seen so far in the run. The floor follows the run, not the
+    /// load: at k0R = 1e-8 the column drains as fast as it is loaded and p
+    /// never exceeds 1e-4 of the load, and a floor of 1% of the load let
+    /// the outflow (carried by those small gradients) turn into noise of
+    /// twice its size and both signs.
+    fn accept(&mut self) {
+        self.peak_p = self.peak_p.max(self.trial_p_max);
+    }
+
     fn error_weights(&mut self, t: f64, y0: &[f64], y1: &[f64], o: &Options, w: &mut [f64]) {
         let solid = &self.model.mixture.solid;
         let load = self.model.load.traction(t);
@@ -473,11 +487,9 @@ impl StiffProblem for ColumnOde<'_> {
         // once per step; the old state's pressures would change p_max by
         // one step's worth and cost as much again).
         self.model.nodal_stress_eps(y1, &mut self.P, &mut self.dP);
-        let p_max = self
-            .P
-            .iter()
-            .fold(0.01 * load.abs(), |m, &p| m.max((p - load).abs()));
-        let p_weight = o.atol * solid.hm() + o.rtol * p_max;
+        let p_now = self.P.iter().fold(0.0f64, |m, &p| m.max((p - load).abs()));
+        self.trial_p_max = p_now;
+        let p_weight = o.atol * solid.hm() + o.rtol * p_now.max(0.01 * self.peak_p);
         for (i, w) in w.iter_mut().enumerate() {
             let strain = o.atol + o.rtol * y0[i].abs().max(y1[i].abs());
             *w = strain.min(p_weight / self.dP[i].abs().max(f64::MIN_POSITIVE));

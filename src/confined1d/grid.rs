@@ -24,9 +24,58 @@ pub fn graded_nodes(length: f64, nodes: usize, grading: f64) -> Vec<f64> {
     z
 }
 
+/// The top cell of [`graded_nodes`] as a fraction of the length.
+pub fn top_cell_fraction(nodes: usize, grading: f64) -> f64 {
+    let z = graded_nodes(1.0, nodes, grading);
+    z[nodes - 1] - z[nodes - 2]
+}
+
+/// The default grading for `nodes` nodes: `grading` (the default for the
+/// shipped 161 nodes), but never a top cell finer than that default gives
+/// at `reference_nodes`.
+///
+/// DESIGN: a fixed ratio makes the top cell shrink as nodes are added
+/// (1.4 nm of 2 mm at 10⁴ nodes and ratio 1000), and the outflow, a flux
+/// over that cell, then needs the state there to ~1e-14; at the default
+/// rtol it was 34% off at the end of the ramp. Extra nodes are better
+/// spent in the interior, so past `reference_nodes` the grading eases off
+/// to keep the top cell, and reaches uniform when uniform cells are finer.
+pub fn default_grading(nodes: usize, grading: f64, reference_nodes: usize) -> f64 {
+    if nodes <= reference_nodes {
+        return grading;
+    }
+    let target = top_cell_fraction(reference_nodes, grading);
+    if top_cell_fraction(nodes, 1.0) <= target {
+        return 1.0;
+    }
+    // The top cell shrinks monotonically with the grading: bisect on log g.
+    let (mut lo, mut hi) = (0.0f64, grading.ln());
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if top_cell_fraction(nodes, mid.exp()) > target {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo.exp()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn default_grading_keeps_the_top_cell() {
+        assert_eq!(default_grading(81, 1000.0, 161), 1000.0);
+        let target = top_cell_fraction(161, 1000.0);
+        for n in [641, 2401] {
+            let g = default_grading(n, 1000.0, 161);
+            assert!(g > 1.0 && g < 1000.0);
+            assert!((top_cell_fraction(n, g) / target - 1.0).abs() < 1e-9, "{n}");
+        }
+        assert_eq!(default_grading(100_001, 1000.0, 161), 1.0);
+    }
 
     #[test]
     fn uniform_and_graded() {

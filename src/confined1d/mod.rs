@@ -31,5 +31,5 @@ mod run;
 
 pub use column::{ColumnModel, Snapshot};
 pub use compare::{history_errors, HistoryErrors};
-pub use grid::graded_nodes;
+pub use grid::{default_grading, graded_nodes};
 pub use run::{nodes_of, run, steady_j, HistoryRow, Profile, Run, Scheme, Setup};

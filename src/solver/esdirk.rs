@@ -22,6 +22,9 @@ pub trait StiffProblem {
 
     /// Overwrite `b` with `(I − c ∂f/∂y)⁻¹ b`, using the last `prepare`.
     fn solve(&self, b: &mut [f64]);
+    /// The step whose end state was last given to `error_weights` has been
+    /// accepted: commit whatever the problem tracks along the run.
+    fn accept(&mut self) {}
     /// Per-component error weights for a step from `y0` to `y1` at time
     /// `t`: an error `e` is acceptable where `|e_i| ≤ w_i`. The default is
     /// the usual mixed test `atol + rtol·max(|y0_i|, |y1_i|)`; a problem
@@ -161,6 +164,8 @@ struct Workspace {
     r: Vec<f64>,
     fy: Vec<f64>,
     w: Vec<f64>,
+    /// The last Newton correction taken in full.
+    d: Vec<f64>,
     /// The last contraction rate of Newton's iteration, carried from stage
     /// to stage and step to step (Hairer & Wanner's θ).
     rate: f64,
@@ -205,6 +210,7 @@ pub fn integrate<P: StiffProblem>(
         r: vec![0.0; n],
         fy: vec![0.0; n],
         w: vec![0.0; n],
+        d: vec![0.0; n],
         rate: 0.5,
         previous: None,
         weights_current: false,
@@ -242,6 +248,7 @@ pub fn integrate<P: StiffProblem>(
                     };
                     if err <= 1.0 {
                         stats.steps += 1;
+                        problem.accept();
                         let t_new = if hit { stop } else { t + h_step };
                         observe(&StepView {
                             t_start: t,
@@ -382,6 +389,13 @@ fn attempt<P: StiffProblem>(
 
 /// Newton's iteration for stage `i`: `Y − Z − hγ f(t_i, Y) = 0`, from the
 /// guess in `ws.stages[i]`.
+///
+/// Damped by Deuflhard's natural monotonicity test: a correction that does
+/// not shrink the next one (measured with the same matrix) is halved, up to
+/// four times, before the iteration is given up. Forchheimer's flux grows
+/// like √|H| at high speed, and undamped Newton on such a law overshoots
+/// and oscillates: at k0R = 1e-8 every step was cut until it fell below
+/// the minimum.
 fn newton_stage<P: StiffProblem>(
     problem: &mut P,
     ti: f64,
@@ -392,7 +406,9 @@ fn newton_stage<P: StiffProblem>(
     ws: &mut Workspace,
 ) -> Result<(), StepFailure> {
     let n = ws.z.len();
+    // The norm of the last correction taken, and the fraction of it taken.
     let mut previous = f64::INFINITY;
+    let mut lambda = 1.0;
     for it in 0..o.max_newton {
         stats.newton_iterations += 1;
         stats.rhs_evaluations += 1;
@@ -406,25 +422,31 @@ fn newton_stage<P: StiffProblem>(
                 "non-finite Newton update in stage {i}"
             )));
         }
-        for m in 0..n {
-            ws.stages[i][m] += ws.r[m];
-        }
         let norm = weighted_rms(&ws.r, &ws.w);
-        if it > 0 {
-            let rate = norm / previous;
-            if rate >= 0.9 {
+        if it > 0 && norm > (1.0 - 0.25 * lambda) * previous {
+            if lambda <= 1.0 / 16.0 {
                 return Err(StepFailure::Numerical(format!(
-                    "Newton diverging in stage {i} (rate {rate:.2})"
+                    "Newton diverging in stage {i} (1/16 of the correction does not reduce it)"
                 )));
             }
-            ws.rate = rate.max(1e-3);
+            // Back off along the last correction: Y_k + λ/2 Δ_k.
+            let back = 0.5 * lambda;
+            axpy(-back, &ws.d, &mut ws.stages[i]);
+            lambda -= back;
+            continue;
         }
+        if it > 0 && lambda == 1.0 {
+            ws.rate = (norm / previous).max(1e-3);
+        }
+        axpy(1.0, &ws.r, &mut ws.stages[i]);
+        ws.d.copy_from_slice(&ws.r);
         // Stop when the remaining error, ≈ θ/(1−θ)·|Δ|, is far below the
         // local error tolerance. On the first iteration θ is the rate seen
         // last (Hairer & Wanner, Solving ODEs II, §IV.8): when the iteration
         // contracts fast, one update is enough, which halves the cost of a
         // step on the column.
-        let remaining = ws.rate / (1.0 - ws.rate) * norm;
+        let rate = ws.rate.min(0.9);
+        let remaining = rate / (1.0 - rate) * norm;
         if remaining < NEWTON_TOL || norm < 1e-10 {
             if it == 0 {
                 // Let θ drift back up (θ^0.8, as Hairer's codes do), so an
@@ -434,6 +456,7 @@ fn newton_stage<P: StiffProblem>(
             return Ok(());
         }
         previous = norm;
+        lambda = 1.0;
     }
     Err(StepFailure::Numerical(format!(
         "Newton did not converge in {} iterations in stage {i}",

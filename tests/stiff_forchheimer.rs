@@ -1,0 +1,96 @@
+//! Stiff Forchheimer flow and fine grids finish without a storm of
+//! rejected steps (issue 7, item 6). Step counts, not wall time: the
+//! timings are `biphasic bench`'s job.
+//!
+//! At k0R = 1e-8 the column consolidates in milliseconds while the load
+//! ramps over 10 s, so each implicit stage is a nonlinear steady solve with
+//! Forchheimer's √|H|-like flux. Undamped simplified Newton oscillated on
+//! it and the run never ended (k0R = 1e-8) or took 7,349 steps with 4,548
+//! rejected (3e-10).
+
+mod common;
+use common::*;
+
+#[test]
+fn high_conductivity_forchheimer_finishes_in_few_steps() {
+    for k in ["1e-8", "4e-9", "2e-9", "3e-10"] {
+        let r = run_ok(&paper_setup(&[("conductivity.k0R", k)]));
+        let s = &r.stats;
+        println!(
+            "k0R = {k}: {} steps, {} rejected, {} Newton",
+            s.steps, s.rejected_steps, s.newton_iterations
+        );
+        // Measured: ≤ 166 steps and ≤ 76 rejections (1e-8).
+        assert!(s.steps < 600 && s.rejected_steps < 300, "k0R = {k}: {s:?}");
+        // Every value is finite, and the outflow bounded by what the ramp
+        // can squeeze out (L·|dε/dt| of the drained column is 5e-5 m/s).
+        let peak = r
+            .history
+            .iter()
+            .map(|h| h.top_outflow.abs())
+            .fold(0.0, f64::max);
+        assert!(
+            peak.is_finite() && peak < 1e-3,
+            "k0R = {k}: peak outflow {peak:e} m/s"
+        );
+        assert!(r
+            .history
+            .iter()
+            .all(|h| h.p_bottom.is_finite() && h.mean_f.is_finite()));
+    }
+}
+
+#[test]
+fn quasi_static_outflow_follows_the_loading_rate() {
+    // At k0R = 3e-10 the column drains about as fast as it is loaded:
+    // during the ramp the outflow is L·dε/dt of the drained column, which
+    // falls smoothly from 4.7e-5 to 3.1e-5 m/s as J, k0 and the drained
+    // modulus change (a run forced to 0.05 s steps gives the same range),
+    // and is never an inflow. Before the damped Newton this case took
+    // 7,349 steps. (Above ~1e-9 the outflow at the default tolerance is
+    // not this good: see "Not yet done" in the README.)
+    for flow in ["darcy", "forchheimer"] {
+        let r = run_ok(&paper_setup(&[
+            ("model.flow", flow),
+            ("conductivity.k0R", "3e-10"),
+        ]));
+        let ramp: Vec<f64> = r
+            .history
+            .iter()
+            .filter(|h| h.t > 1.0 && h.t < 9.5)
+            .map(|h| h.top_outflow)
+            .collect();
+        let (lo, hi) = ramp
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), &q| (a.min(q), b.max(q)));
+        println!("{flow}: outflow during the ramp in [{lo:e}, {hi:e}]");
+        // Measured [3.17e-5, 4.73e-5] (Darcy) against [3.08e-5, 4.76e-5]
+        // with 0.05 s steps: 5% bounds around that.
+        assert!(lo > 2.9e-5 && hi < 5.0e-5, "{flow}: [{lo:e}, {hi:e}]");
+        // The outflow decreases during the ramp; a sawtooth is integration
+        // error. Measured: one 3.9% dip-and-recover (Tek), none for Darcy.
+        let rises = ramp.windows(2).filter(|w| w[1] > w[0] * 1.05).count();
+        assert!(rises == 0, "{flow}: {rises} rises in {ramp:?}");
+        // After the ramp it decays to ~0; noise there stays below the
+        // 1e-3-of-peak floor the comparisons use.
+        assert!(r.history.iter().all(|h| h.top_outflow > -1e-3 * hi));
+    }
+}
+
+#[test]
+fn ten_thousand_nodes_without_a_storm_of_rejections() {
+    let r = run_ok(&paper_setup(&[("discretisation.nodes", "10001")]));
+    let s = &r.stats;
+    println!(
+        "10001 nodes: {} steps, {} rejected",
+        s.steps, s.rejected_steps
+    );
+    // Measured 84 steps, 3 rejected (it was 2,836 rejected, bunched at t_ramp).
+    assert!(s.rejected_steps < 40, "{s:?}");
+    // The answer agrees with the default grid to its discretisation error
+    // (with the fixed grading of 1000 the 1.4 nm top cell left the outflow
+    // at the end of the ramp 34% off).
+    let d = run_ok(&paper_setup(&[]));
+    let e = biphasic::confined1d::history_errors(&d.history, &r.history, &[10.0, 100.0]);
+    assert!(e.worst_relative().1 < 5e-3, "{e:?}");
+}
