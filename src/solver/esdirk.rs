@@ -155,6 +155,13 @@ fn weighted_rms(v: &[f64], w: &[f64]) -> f64 {
     (s / n).sqrt()
 }
 
+/// The last accepted step's start: state, derivative and the step's length.
+struct Past {
+    y: Vec<f64>,
+    f: Vec<f64>,
+    h: f64,
+}
+
 /// Scratch space of one integration: stage values, stage derivatives and
 /// the vectors of the Newton iteration.
 struct Workspace {
@@ -171,7 +178,7 @@ struct Workspace {
     rate: f64,
     /// The state one step back and that step's length, for the stage
     /// predictor; `None` at the start.
-    previous: Option<(Vec<f64>, f64)>,
+    previous: Option<Past>,
     /// Whether `w` holds weights for the current state.
     weights_current: bool,
 }
@@ -259,9 +266,15 @@ pub fn integrate<P: StiffProblem>(
                             at_stop: hit,
                         });
                         t = t_new;
-                        let mut old = ws.previous.take().map_or_else(|| y.clone(), |p| p.0);
-                        old.copy_from_slice(&y);
-                        ws.previous = Some((old, h_step));
+                        let mut past = ws.previous.take().unwrap_or_else(|| Past {
+                            y: y.clone(),
+                            f: y.clone(),
+                            h: 0.0,
+                        });
+                        past.y.copy_from_slice(&y);
+                        past.f.copy_from_slice(&ws.k[0]);
+                        past.h = h_step;
+                        ws.previous = Some(past);
                         y.copy_from_slice(&ws.stages[S - 1]);
                         // Stiffly accurate: the last stage derivative is f(t_new, y_new).
                         let (first, rest) = ws.k.split_at_mut(1);
@@ -337,22 +350,34 @@ fn attempt<P: StiffProblem>(
     ws.stages[0].copy_from_slice(y);
     for i in 1..S {
         let ti = t + c[i] * h;
-        // Z_i = y + h Σ_{j<i} a_ij k_j. The guess for Y_i is the quadratic
-        // through the last two states with the slope f(t, y) at the newer
-        // (an O(h³) guess, so most stages need one Newton update), or
-        // Z_i + hγ k_{i−1} when there is no smooth past.
+        // Z_i = y + h Σ_{j<i} a_ij k_j. The guess for Y_i is the cubic
+        // Hermite through the last two states and their slopes, extrapolated
+        // (an O(h⁴) guess, the order of the local error, so most stages
+        // need one Newton update), or Z_i + hγ k_{i−1} when there is no
+        // smooth past. This step's own stage values are no better a basis:
+        // they are accurate only to the stage order (2), and a cubic through
+        // them doubled the iterations of the last stage.
         let s_i = c[i] * h;
         ws.z.copy_from_slice(y);
         for j in 0..i {
             axpy(h * a[i][j], &ws.k[j], &mut ws.z);
         }
         let (stage, z) = (&mut ws.stages[i], &ws.z);
-        match &ws.previous {
-            Some((y_old, hp)) => {
+        // Extrapolating a cubic far past its interval amplifies its error
+        // like θ³: after the step grew more than 1.5×, the plain guess.
+        match ws.previous.as_ref().filter(|p| s_i <= 1.5 * p.h) {
+            Some(past) => {
+                // θ = 1 + s/h_past on the past step's unit interval.
+                let th = 1.0 + s_i / past.h;
+                let (t2, t3) = (th * th, th * th * th);
+                let (h00, h10) = (2.0 * t3 - 3.0 * t2 + 1.0, t3 - 2.0 * t2 + th);
+                let (h01, h11) = (-2.0 * t3 + 3.0 * t2, t3 - t2);
                 let k0 = &ws.k[0];
                 for m in 0..n {
-                    let curv = (y_old[m] - y[m] + hp * k0[m]) / (hp * hp);
-                    stage[m] = y[m] + s_i * k0[m] + curv * s_i * s_i;
+                    stage[m] = h00 * past.y[m]
+                        + h10 * past.h * past.f[m]
+                        + h01 * y[m]
+                        + h11 * past.h * k0[m];
                 }
             }
             None => {
