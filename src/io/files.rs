@@ -3,7 +3,6 @@
 
 use crate::confined1d::{HistoryRow, Profile, Run};
 use crate::error::{Error, Result};
-use std::fmt::Write as _;
 use std::path::Path;
 
 /// Write `contents` to `path` atomically (temp file in the same folder, then rename).
@@ -25,12 +24,118 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
     })
 }
 
-/// A number as CSV text: shortest round-trip form, empty for "not defined".
-fn num(x: Option<f64>) -> String {
-    match x {
-        Some(v) => format!("{v:e}"),
-        None => String::new(),
+/// Append `x` in the shortest round-trip digits, in scientific form like
+/// `{:e}` (`1.5e-7`, `0e0`), nothing for `None`. The digits come from ryu:
+/// `{:e}` cost the 1D run a tenth of its time.
+pub fn push_num(s: &mut String, x: Option<f64>) {
+    let Some(v) = x else { return };
+    if !v.is_finite() {
+        s.push_str(if v.is_nan() {
+            "NaN"
+        } else if v > 0.0 {
+            "inf"
+        } else {
+            "-inf"
+        });
+        return;
     }
+    let mut buffer = ryu::Buffer::new();
+    let text = buffer.format_finite(v);
+    let (sign, body) = match text.strip_prefix('-') {
+        Some(b) => ("-", b),
+        None => ("", text),
+    };
+    s.push_str(sign);
+    if body.contains('e') {
+        s.push_str(body);
+        return;
+    }
+    // Decimal form "int.frac": the significant digits and the exponent,
+    // without allocating (this runs for every number written).
+    let (int, frac) = body.split_once('.').unwrap_or((body, ""));
+    let mut sig = [0u8; 40];
+    let (mut count, mut first) = (0usize, None);
+    for (pos, &d) in int.as_bytes().iter().chain(frac.as_bytes()).enumerate() {
+        if first.is_none() {
+            if d == b'0' {
+                continue;
+            }
+            first = Some(pos);
+        }
+        if count < sig.len() {
+            sig[count] = d;
+            count += 1;
+        }
+    }
+    let Some(first) = first else {
+        s.push_str("0e0");
+        return;
+    };
+    while count > 1 && sig[count - 1] == b'0' {
+        count -= 1;
+    }
+    s.push(sig[0] as char);
+    if count > 1 {
+        s.push('.');
+        sig[1..count].iter().for_each(|&d| s.push(d as char));
+    }
+    s.push('e');
+    let exponent = int.len() as i64 - 1 - first as i64;
+    if exponent < 0 {
+        s.push('-');
+    }
+    let e = exponent.unsigned_abs();
+    if e >= 100 {
+        s.push((b'0' + (e / 100) as u8) as char);
+    }
+    if e >= 10 {
+        s.push((b'0' + (e / 10 % 10) as u8) as char);
+    }
+    s.push((b'0' + (e % 10) as u8) as char);
+}
+
+#[cfg(test)]
+mod number_tests {
+    use super::push_num;
+
+    #[test]
+    fn numbers_read_back_and_look_like_std() {
+        for v in [
+            0.0,
+            -0.0,
+            1.0,
+            -2.5,
+            1e-5,
+            9.999999999999999e-5,
+            2066559086936604.0,
+            123.456,
+            1e300,
+            -1e-300,
+            5e-324,
+            0.1 + 0.2,
+        ] {
+            let mut s = String::new();
+            push_num(&mut s, Some(v));
+            assert_eq!(s.parse::<f64>().unwrap(), v, "{s}");
+            if v != 0.0 {
+                assert_eq!(s, format!("{v:e}"), "{v}");
+            }
+        }
+        let mut s = String::new();
+        push_num(&mut s, None);
+        push_num(&mut s, Some(f64::NAN));
+        assert_eq!(s, "NaN");
+    }
+}
+
+/// One CSV line of numbers.
+fn push_row(s: &mut String, cols: &[f64], last: Option<f64>) {
+    for &v in cols {
+        push_num(s, Some(v));
+        s.push(',');
+    }
+    push_num(s, last);
+    s.push('\n');
 }
 
 pub const HISTORY_HEADER: &str =
@@ -50,12 +155,7 @@ pub fn history_csv(rows: &[HistoryRow]) -> String {
             r.p_bottom,
             r.mean_f,
         ];
-        let line: Vec<String> = cols
-            .iter()
-            .map(|&v| num(Some(v)))
-            .chain([num(r.mean_beta)])
-            .collect();
-        let _ = writeln!(s, "{}", line.join(","));
+        push_row(&mut s, &cols, r.mean_beta);
     }
     s
 }
@@ -71,12 +171,7 @@ pub fn profiles_csv(profiles: &[Profile], z: &[f64]) -> String {
             let cols = [
                 p.t, z[j], p.J[j], p.psc[j], p.p[j], p.zeta[j], p.Q[j], p.f[j],
             ];
-            let line: Vec<String> = cols
-                .iter()
-                .map(|&v| num(Some(v)))
-                .chain([num(beta)])
-                .collect();
-            let _ = writeln!(s, "{}", line.join(","));
+            push_row(&mut s, &cols, beta);
         }
     }
     s
