@@ -2,8 +2,12 @@
 2014, §7), from biphasic result folders.
 
     python post/figures.py --sweep results/study -o docs/figures
-    python post/figures.py --sweep results/study --law tek \\
+    python post/figures.py --sweep results/study --law tek --outflow results/outflow \\
         --homogeneous results/homog --depth results/depth -o docs/figures --pdf
+
+The outflow is a rate: draw it from runs with a dense output grid
+(`--set output.times=[...]`, see the README), given as --outflow; the
+history's own rows are the solver's steps, seconds apart late in a run.
 
 Figures (PNG, and PDF with --pdf):
   mean_f_beta_vs_k0r    ⟨f⟩ and ⟨β⟩ versus k0R, one curve per β law (sweep)
@@ -131,6 +135,7 @@ def main(argv=None) -> int:
     p.add_argument("--sweep", type=pathlib.Path, help="folder written by `biphasic sweep`")
     p.add_argument("--law", default="tek", help="β law for the profile and bottom figures (default tek)")
     p.add_argument("--k0r", type=float, help="k0R of the outflow figure (default: the largest in the sweep)")
+    p.add_argument("--outflow", type=pathlib.Path, help="sweep folder for the outflow figure, run on a dense output grid (default: --sweep)")
     p.add_argument("--homogeneous", type=pathlib.Path, help="run folder with homogeneous k0R")
     p.add_argument("--depth", type=pathlib.Path, help="run folder with depth-dependent k0R")
     p.add_argument("-o", "--out", type=pathlib.Path, required=True, help="output folder")
@@ -141,7 +146,7 @@ def main(argv=None) -> int:
     written = []
     if a.sweep:
         written += mean_f_beta_vs_k0r(a.sweep, a.out, a.pdf)
-        written += outflow_vs_time(a.sweep, a.out, a.k0r, a.pdf)
+        written += outflow_vs_time(a.outflow or a.sweep, a.out, a.k0r, a.pdf)
         written += profiles(a.sweep, a.out, a.law, a.pdf)
         written += bottom_histories(a.sweep, a.out, a.law, a.pdf)
     if a.homogeneous and a.depth:
