@@ -9,7 +9,7 @@
 //! consistent boundary flux), and at prescribed u it is the reaction.
 #![allow(non_snake_case)]
 
-use super::element::{kernel, History, LocalMatrix, Tangent, LOCAL_DOFS};
+use super::element::{deformation_gradient, kernel, History, LocalMatrix, Tangent, LOCAL_DOFS};
 use super::surface::follower_pressure;
 use crate::error::{Error, Result};
 use crate::fe::basis::tri_p2;
@@ -111,17 +111,27 @@ pub struct Setup3d {
 /// Why a Newton solve failed (the step is retried smaller).
 #[derive(Debug)]
 pub enum SolveFailure {
-    Compaction { element: u64, qp: usize, j: f64 },
+    /// J ≤ φsR at quadrature point `qp` of element `element` (gmsh id),
+    /// whose corners' centroid (reference configuration, m) is `at`
+    Compaction {
+        element: u64,
+        qp: usize,
+        j: f64,
+        at: [f64; 3],
+    },
     Linear(String),
-    NoConvergence { history: Vec<(f64, f64)> },
+    NoConvergence {
+        history: Vec<(f64, f64)>,
+    },
 }
 
 impl std::fmt::Display for SolveFailure {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            SolveFailure::Compaction { element, qp, j } => write!(
+            SolveFailure::Compaction { element, qp, j, at } => write!(
                 f,
-                "compaction in element {element}, quadrature point {qp}: J = {j:.5}"
+                "compaction in element {element} at {}, quadrature point {qp}: J = {j:.5}",
+                format_mm(at)
             ),
             SolveFailure::Linear(s) => f.write_str(s),
             SolveFailure::NoConvergence { history } => {
@@ -137,6 +147,26 @@ impl std::fmt::Display for SolveFailure {
             }
         }
     }
+}
+
+/// `(x, y, z) = (…, …, …) mm` of a point given in m.
+pub fn format_mm(at: &[f64; 3]) -> String {
+    format!(
+        "(x, y, z) = ({:.3}, {:.3}, {:.3}) mm",
+        1e3 * at[0],
+        1e3 * at[1],
+        1e3 * at[2]
+    )
+}
+
+/// The smallest J over all quadrature points, where it is.
+#[derive(Clone, Debug)]
+pub struct SmallestJ {
+    pub element: u64,
+    pub qp: usize,
+    pub j: f64,
+    /// centroid of the element's corners (reference configuration, m)
+    pub at: [f64; 3],
 }
 
 /// The discrete problem on a mesh.
@@ -170,7 +200,17 @@ pub struct Problem3d {
     pub newton_log: Vec<(f64, f64)>,
     /// Δt_eff of the factorization held by `lu`, if it may be reused
     factor_dt: Option<f64>,
+    /// the time integrator's error weights (u in m, p in Pa): when set,
+    /// Newton also requires its last correction to be below
+    /// `NEWTON_CORRECTION` of them (see [`Problem3d::newton`])
+    pub newton_weights: Option<(f64, f64)>,
+    /// why LDLᵀ was replaced by LU during the run, if it was
+    pub linear_fallback: Option<String>,
 }
+
+/// Largest accepted Newton correction, in units of the time integrator's
+/// error weights: the algebraic error stays a tenth of the local time error.
+pub const NEWTON_CORRECTION: f64 = 0.1;
 
 /// How Newton's method uses the tangent.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -454,6 +494,8 @@ impl Problem3d {
             assembly_seconds: 0.0,
             newton_log: Vec::new(),
             factor_dt: None,
+            newton_weights: None,
+            linear_fallback: None,
         })
     }
 
@@ -513,6 +555,7 @@ impl Problem3d {
                         element: mesh.tet_ids[e],
                         qp,
                         j,
+                        at: corner_centroid(mesh, t),
                     })
                 })
                 .collect();
@@ -643,6 +686,20 @@ impl Problem3d {
     /// factorization, within the step and across steps of the same
     /// Δt_eff, as long as the residual contracts by at least 2× per
     /// iteration, and assembles the tangent only when it refactors.
+    ///
+    /// Convergence: the normalised residuals below 1e-10 and, when the
+    /// time integrator has set `newton_weights`, the last correction below
+    /// [`NEWTON_CORRECTION`] of them. The residual test alone is not enough
+    /// for p: R_p is a volume per step, and the p that a residual δR_p
+    /// leaves undetermined grows like δR_p·h²/(Δt k). In stiff, compacted
+    /// states (k0 down 10×) it exceeded the error weight of p, the error
+    /// estimator saw Newton noise, and steps shrank to the minimum (Darcy,
+    /// γ = 4 kg, at t = 59 s). A residual at round-off (1e-14) also ends
+    /// the iteration, so the test can always be met.
+    ///
+    /// When LDLᵀ fails (a pivot lost, an inaccurate solve), the run goes on
+    /// with LU of the consistent tangent from the same iterate: the symmetric
+    /// approximation is what failed, not necessarily the step.
     pub fn newton(
         &mut self,
         x: &mut [f64],
@@ -673,20 +730,30 @@ impl Problem3d {
         }
         let mut need_tangent = self.factor_dt.is_none();
         let mut r = self.assemble(x, x_n, x_nm1, history, t, need_tangent)?;
+        // weighted size of the last correction (none yet)
+        let mut correction = if self.newton_weights.is_some() {
+            f64::INFINITY
+        } else {
+            0.0
+        };
         for it in 0..=max {
             let (nu, np) = self.residual_norms(&r);
             log.push((nu, np));
             self.newton_log = log.clone();
-            if nu < tol && np < tol {
+            if (nu < tol && np < tol && correction <= NEWTON_CORRECTION)
+                || (nu < 1e-14 && np < 1e-14)
+            {
                 return Ok((it, r));
             }
             if it == max {
                 break;
             }
             if need_tangent {
-                self.lu
-                    .factor(&self.matrix)
-                    .map_err(|e| SolveFailure::Linear(e.to_string()))?;
+                if let Err(e) = self.lu.factor(&self.matrix) {
+                    self.fall_back_to_lu(&e.to_string())?;
+                    r = self.assemble(x, x_n, x_nm1, history, t, true)?;
+                    continue;
+                }
                 self.factor_dt = Some(history.dt_eff);
             }
             // The symmetric tangent has its p rows negated: so is their right-hand side.
@@ -699,10 +766,15 @@ impl Problem3d {
                 .filter(|&i| self.fixed[i].is_none())
                 .map(|i| if i < self.n_u { -r[i] } else { -p_sign * r[i] })
                 .collect();
-            let dx = self
-                .lu
-                .solve(&self.matrix, &rhs)
-                .map_err(|e| SolveFailure::Linear(e.to_string()))?;
+            let dx = match self.lu.solve(&self.matrix, &rhs) {
+                Ok(dx) => dx,
+                Err(e) => {
+                    self.fall_back_to_lu(&e.to_string())?;
+                    r = self.assemble(x, x_n, x_nm1, history, t, true)?;
+                    need_tangent = true;
+                    continue;
+                }
+            };
             // Backtracking line search on the normalised residual.
             let merit = nu.max(np);
             let mut alpha = 1.0;
@@ -733,6 +805,15 @@ impl Problem3d {
             let Some((rn, new_merit)) = accepted else {
                 return Err(SolveFailure::NoConvergence { history: log });
             };
+            if let Some((wu, wp)) = self.newton_weights {
+                correction = (0..self.n)
+                    .filter(|&i| self.free[i] != usize::MAX)
+                    .map(|i| {
+                        let w = if i < self.n_u { wu } else { wp };
+                        (alpha * dx[self.free[i]]).abs() / w
+                    })
+                    .fold(0.0, f64::max);
+            }
             r = rn;
             if modified {
                 // A slow contraction means the kept tangent is stale.
@@ -746,6 +827,45 @@ impl Problem3d {
         Err(SolveFailure::NoConvergence { history: log })
     }
 
+    /// LDLᵀ failed: switch to LU of the consistent tangent for the rest of
+    /// the run (an error if the run already uses LU).
+    fn fall_back_to_lu(&mut self, why: &str) -> std::result::Result<(), SolveFailure> {
+        if self.setup.controls.linear != LinearKind::Ldlt {
+            return Err(SolveFailure::Linear(why.to_string()));
+        }
+        self.setup.controls.linear = LinearKind::Lu;
+        self.lu.kind = Some(LinearKind::Lu);
+        self.factor_dt = None;
+        self.linear_fallback = Some(why.to_string());
+        Ok(())
+    }
+
+    /// The smallest J at any quadrature point of the state `x` (J ≤ 0
+    /// included), for the diagnosis of a failed run.
+    pub fn smallest_j(&self, x: &[f64]) -> SmallestJ {
+        let mesh = &self.setup.mesh;
+        (0..mesh.tets.len())
+            .into_par_iter()
+            .map(|e| {
+                let t = &mesh.tets[e];
+                let u = self.gather(x, t);
+                let (qp, j) = self.geometry[e]
+                    .points
+                    .iter()
+                    .enumerate()
+                    .map(|(q, g)| (q, deformation_gradient(&u, &g.grad_u).determinant()))
+                    .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
+                SmallestJ {
+                    element: mesh.tet_ids[e],
+                    qp,
+                    j,
+                    at: corner_centroid(mesh, t),
+                }
+            })
+            .reduce_with(|a, b| if b.j < a.j { b } else { a })
+            .expect("a mesh has elements")
+    }
+
     /// Set prescribed unknowns to their values at time `t`.
     pub fn apply_prescribed(&self, x: &mut [f64], t: f64) {
         for (i, f) in self.fixed.iter().enumerate() {
@@ -757,6 +877,15 @@ impl Problem3d {
             }
         }
     }
+}
+
+/// Centroid of a tetrahedron's corners (m).
+fn corner_centroid(mesh: &Mesh, t: &[usize; 10]) -> [f64; 3] {
+    let c = t[..4]
+        .iter()
+        .fold(Vector3::zeros(), |s, &i| s + mesh.nodes[i])
+        / 4.0;
+    [c.x, c.y, c.z]
 }
 
 fn scatter(values: &mut [f64], pos: &[u32], ke: &LocalMatrix) {

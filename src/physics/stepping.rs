@@ -7,6 +7,31 @@
 //! against the quadratic extrapolation through the last three states
 //! (LTE ≈ 2/9 · (x − x_pred) at constant steps); the first steps use the
 //! backward-Euler estimate against the linear extrapolation.
+//!
+//! DESIGN (termination): every run ends. A step is retried smaller after a
+//! failed Newton solve (×0.25) or a failed error test; the run stops with
+//! exit 1 when the next step would be below [`min_step`], after
+//! [`MAX_REJECTIONS`] rejections in a row, or after [`MAX_STEPS`] steps.
+//! The error then names the physical state, not the linear algebra: the
+//! smallest J of the last iterate, its element and position, t and the
+//! load; a compaction (J ≤ φsR) is reported as such.
+//!
+//! DESIGN (large strain, issue 7): the cylinder failed at γ = 1 kg with a
+//! spurious compaction (J = 0.2 in element 613, under the drained top). The
+//! cause was the load, not the element or the linear solver: the top carried
+//! a dead nominal traction (vertical, per reference area). On a free face a
+//! dead load has no restoring moment when the face tilts, and once the load
+//! exceeds the tangent shear stiffness of the drained top layer (≈ Hm/2·e^Q,
+//! 2–4·10⁵ Pa; γ = 1 kg is 5·10⁵ Pa) a non-1D mode grows: measured on the
+//! coarse mesh (Darcy, γ = 1), the spread of J across each layer grew from
+//! 5e-3 at 1 s to 5e-2 at 8 s, while the layer means stayed within 5e-3 of
+//! 1D; the medium mesh, which resolves shorter (faster) modes, failed
+//! earlier (5.7 s against 8.7 s). The material itself stays elliptic (the
+//! acoustic tensor of Holmes–Mow at F = diag(1, 1, λ) is positive down to
+//! λ = 0.35). With the load as a follower pressure on the current face
+//! (`kind = "follower-pressure"`), the same 1D solution (the face keeps its
+//! reference area) without the tilt mode, the spread stays at 1e-3 and
+//! γ = 1, 2, 4 kg run to the end. The shipped case uses it.
 
 use super::element::History;
 use super::postprocess::{cell_fields, CellFields, Probes};
@@ -55,17 +80,7 @@ pub type OutputHook<'a> =
     dyn FnMut(&Problem3d, f64, &[f64], &CellFields) -> crate::error::Result<()> + 'a;
 
 fn weighted_error(pb: &Problem3d, e: &[f64], x: &[f64], rtol: f64, atol: f64) -> f64 {
-    let (mut umax, mut pmax) = (0.0f64, 0.0f64);
-    for i in 0..pb.n {
-        if i < pb.n_u {
-            umax = umax.max(x[i].abs());
-        } else {
-            pmax = pmax.max(x[i].abs());
-        }
-    }
-    // atol is a strain: a length for u, a stress (× Hm) for p.
-    let wu = atol * pb.length_scale + rtol * umax;
-    let wp = atol * pb.setup.mixture.solid.hm() + rtol * pmax;
+    let (wu, wp) = error_weights(pb, x, rtol, atol);
     let (mut eu, mut ep) = (0.0f64, 0.0f64);
     for i in 0..pb.n {
         if pb.fixed[i].is_some() {
@@ -78,6 +93,64 @@ fn weighted_error(pb: &Problem3d, e: &[f64], x: &[f64], rtol: f64, atol: f64) ->
         }
     }
     eu.max(ep)
+}
+
+/// The smallest step (s) a 3D run may take: far below any step the error
+/// control chose in the shipped cases (≥ 3e-4 s at rtol = 1e-5, t_end = 100 s).
+pub fn min_step(t_end: f64) -> f64 {
+    1e-8 * t_end
+}
+
+/// Rejected steps in a row after which a run gives up: 20 reductions by
+/// at least 0.9 and at most 0.2 each, from the last accepted step.
+pub const MAX_REJECTIONS: usize = 20;
+
+/// Accepted steps after which a run gives up (the shipped cases take < 1000).
+pub const MAX_STEPS: usize = 100_000;
+
+/// The error weights of u (m) and p (Pa) at the state `x`: `atol` is a
+/// strain, so a length for u and a stress (× Hm) for p.
+fn error_weights(pb: &Problem3d, x: &[f64], rtol: f64, atol: f64) -> (f64, f64) {
+    let (mut umax, mut pmax) = (0.0f64, 0.0f64);
+    for i in 0..pb.n {
+        if i < pb.n_u {
+            umax = umax.max(x[i].abs());
+        } else {
+            pmax = pmax.max(x[i].abs());
+        }
+    }
+    (
+        atol * pb.length_scale + rtol * umax,
+        atol * pb.setup.mixture.solid.hm() + rtol * pmax,
+    )
+}
+
+/// The run cannot go on: say what state it is in.
+fn diagnose(pb: &Problem3d, x: &[f64], t: f64, why: String, step: usize, h: f64) -> Error {
+    let s = pb.smallest_j(x);
+    let load = pb.setup.load.traction(t);
+    let location = format!(
+        "element {} at {}, quadrature point {}, under the load T = {load:.4e} Pa",
+        s.element,
+        super::problem::format_mm(&s.at),
+        s.qp
+    );
+    let phi = pb.setup.mixture.phi_sR;
+    if s.j <= phi {
+        return Error::Compaction {
+            t,
+            location,
+            j: s.j,
+            phi_sr: phi,
+        };
+    }
+    Error::NoConvergence {
+        t,
+        step,
+        dt: h,
+        dt_min: min_step(pb.setup.controls.t_end),
+        reason: format!("{why}; smallest J = {:.5} in {location}", s.j),
+    }
 }
 
 pub fn run(pb: &mut Problem3d, hook: &mut OutputHook, on_step: &mut StepHook) -> Run3d {
@@ -121,8 +194,9 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook, on_step: &mut StepHook) ->
     let (mut int_f, mut int_b) = (0.0, 0.0);
     let (mut last_f, mut last_b) = (f0.mean_f, f0.mean_beta.unwrap_or(0.0));
     let mut h = c.dt_initial.min(c.dt_max);
-    let h_min = 1e-10 * t_end;
+    let h_min = min_step(t_end);
     let mut t = 0.0;
+    let mut rejected_in_a_row = 0usize;
     for &stop in &stops {
         while t < stop && failure.is_none() {
             let (hs, hit) = step_toward(t, stop, h);
@@ -159,6 +233,9 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook, on_step: &mut StepHook) ->
             let mut xt = pred.clone();
             pb.apply_prescribed(&mut xt, t_new);
             let (x_n, x_nm1) = (x_n.clone(), x_nm1.clone());
+            // Newton's corrections are measured against the error weights
+            // of the state it starts from (the predictor).
+            pb.newton_weights = Some(error_weights(pb, &xt, c.rtol, c.atol));
             let result = pb
                 .newton(&mut xt, &x_n, &x_nm1, &history_coeffs, t_new)
                 .or_else(|e| {
@@ -183,23 +260,24 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook, on_step: &mut StepHook) ->
                     let err = factor * weighted_error(pb, &e, &xt, c.rtol, c.atol);
                     if err > 1.0 {
                         stats.rejected_steps += 1;
+                        rejected_in_a_row += 1;
                         on_step(None, &stats);
                         h = hs * (0.9 * err.powf(-1.0 / 3.0)).clamp(0.2, 0.9);
-                        if h < h_min {
-                            failure = Some(Error::NoConvergence {
-                                t,
-                                step: stats.steps,
-                                dt: h,
-                                dt_min: h_min,
-                                reason: format!(
-                                    "the local error test keeps failing (estimate {err:.2})"
-                                ),
-                            });
+                        if h < h_min || rejected_in_a_row >= MAX_REJECTIONS {
+                            let why = format!(
+                                "the local error test keeps failing (estimate {err:.2}, {rejected_in_a_row} rejections in a row)"
+                            );
+                            failure = Some(diagnose(pb, &xt, t_new, why, stats.steps, h));
                         }
                         continue;
                     }
                     // Accepted.
                     stats.steps += 1;
+                    rejected_in_a_row = 0;
+                    if stats.steps >= MAX_STEPS {
+                        let why = format!("{MAX_STEPS} steps taken");
+                        failure = Some(diagnose(pb, &xt, t_new, why, stats.steps, hs));
+                    }
                     let fields = cell_fields(pb, &xt);
                     let (psc, j, p) = probes.bottom(pb, &xt);
                     let mb = fields.mean_beta.unwrap_or(0.0);
@@ -244,23 +322,29 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook, on_step: &mut StepHook) ->
                 }
                 Err(fail) => {
                     stats.rejected_steps += 1;
+                    rejected_in_a_row += 1;
                     on_step(None, &stats);
                     h = hs * 0.25;
-                    if h < h_min {
+                    if h < h_min || rejected_in_a_row >= MAX_REJECTIONS {
                         failure = Some(match fail {
-                            SolveFailure::Compaction { element, qp, j } => Error::Compaction {
+                            SolveFailure::Compaction { element, qp, j, at } => Error::Compaction {
                                 t: t_new,
-                                location: format!("element {element}, quadrature point {qp}"),
+                                location: format!(
+                                    "element {element} at {}, quadrature point {qp}, under the load T = {:.4e} Pa",
+                                    super::problem::format_mm(&at),
+                                    pb.setup.load.traction(t_new)
+                                ),
                                 j,
                                 phi_sr: pb.setup.mixture.phi_sR,
                             },
-                            other => Error::NoConvergence {
-                                t,
-                                step: stats.steps,
-                                dt: hs,
-                                dt_min: h_min,
-                                reason: other.to_string(),
-                            },
+                            other => diagnose(
+                                pb,
+                                &xt,
+                                t_new,
+                                format!("{other} ({rejected_in_a_row} failures in a row)"),
+                                stats.steps,
+                                hs,
+                            ),
                         });
                     }
                 }
