@@ -82,15 +82,15 @@ pub enum Command {
     /// List the β laws with their formulas and coefficients
     #[command(after_help = "Example:\n  biphasic laws")]
     Laws,
-    /// Time the 3D cylinder (Tek and Darcy, 100 s) and compare it with the 1D solver
+    /// Time the 3D cylinder (Tek and Darcy, 100 s) and give the error of every history column against the converged 1D solver
     #[command(
         name = "bench-3d",
-        after_help = "Example:\n  cargo run --release -- bench-3d --mesh meshes/cylinder_medium.msh"
+        after_help = "Example:\n  cargo run --release -- bench-3d --mesh meshes/cylinder_medium.msh --set load.gamma=2"
     )]
     Bench3d {
-        /// mesh to run the paper's cylinder case on
-        #[arg(long, default_value = "meshes/cylinder_medium.msh")]
-        mesh: PathBuf,
+        /// mesh to run the paper's cylinder case on (default: the case's own)
+        #[arg(long)]
+        mesh: Option<PathBuf>,
         /// override a case key, e.g. --set time.rtol=1e-4
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
@@ -148,7 +148,7 @@ pub fn run(cli: Cli) -> Result<()> {
         ),
         Command::Check { case, set } => check(&case, &overrides(&set)?),
         Command::MeshInfo { mesh } => mesh_info(&mesh),
-        Command::Bench3d { mesh, set } => bench_3d(&mesh, &overrides(&set)?),
+        Command::Bench3d { mesh, set } => bench_3d(mesh.as_deref(), &overrides(&set)?),
         Command::Laws => {
             print!("{}", laws_table());
             Ok(())
@@ -605,38 +605,32 @@ fn mesh_info(path: &Path) -> Result<()> {
     Ok(())
 }
 
-fn bench_3d(mesh: &Path, set: &[(String, String)]) -> Result<()> {
+/// The output times at which `bench-3d` compares 3D with 1D (s): the ramp,
+/// its kink and the hold.
+const BENCH_3D_TIMES: [f64; 6] = [1.0, 5.0, 10.0, 20.0, 50.0, 100.0];
+
+fn bench_3d(mesh: Option<&Path>, set: &[(String, String)]) -> Result<()> {
     let case3 = Path::new("cases/paper/cylinder_confined.toml");
     let case1 = Path::new("cases/paper/confined_1d.toml");
-    let mesh_abs = std::fs::canonicalize(mesh).map_err(|e| Error::io(mesh, e))?;
+    let times = format!("[{}]", BENCH_3D_TIMES.map(|t| format!("{t:.1}")).join(", "));
     println!(
         "biphasic bench-3d: {} on {}, {} threads",
         case3.display(),
-        mesh.display(),
+        mesh.map_or("the case's mesh".into(), |m| m.display().to_string()),
         rayon::current_num_threads()
     );
     println!(
-        "{:<12} {:>9} {:>6} {:>4} {:>7} {:>7} {:>9} {:>9} {:>8} {:>8} {:>9} {:>10} {:>10} {:>10}",
-        "flow",
-        "unknowns",
-        "steps",
-        "rej",
-        "newton",
-        "factor",
-        "assembly",
-        "factor_s",
-        "solve_s",
-        "wall_s",
-        "peak_MiB",
-        "u(10s)",
-        "u(100s)",
-        "p0(100s)"
+        "errors against the 1D column (641 nodes, rtol 1e-8): u_top relative to the 1D value, the outflow\n\
+         to max(|Q|, 1% of its peak), p(0) and psc(0) to max(|.|, 1% of the load); J(0) and <f> absolute"
     );
     for flow in ["forchheimer", "darcy"] {
         let mut o = set.to_vec();
         o.push(("model.flow".into(), flow.into()));
-        o.push(("mesh.file".into(), format!("\"{}\"", mesh_abs.display())));
-        o.push(("output.times".into(), "[10.0, 100.0]".into()));
+        if let Some(mesh) = mesh {
+            let abs = std::fs::canonicalize(mesh).map_err(|e| Error::io(mesh, e))?;
+            o.push(("mesh.file".into(), format!("\"{}\"", abs.display())));
+        }
+        o.push(("output.times".into(), times.clone()));
         let loaded = case::load(case3, &o)?;
         let setup = loaded.case.setup_3d(case3)?;
         let mut pb = crate::physics::Problem3d::new(setup)?;
@@ -644,48 +638,97 @@ fn bench_3d(mesh: &Path, set: &[(String, String)]) -> Result<()> {
         if let Some(e) = run.failure {
             return Err(e);
         }
-        // Reference: the 1D column, far finer than the 3D mesh in space and time.
-        let r1 = confined1d::run(
-            &case::load(
-                case1,
-                &[
-                    ("model.flow".into(), flow.into()),
-                    ("discretisation.nodes".into(), "1281".into()),
-                    ("time.rtol".into(), "1e-7".into()),
-                ],
-            )?
-            .case
-            .setup(case1)?,
-        );
-        let at3 = |t: f64| {
-            run.history
-                .iter()
-                .find(|r| (r.row.t - t).abs() < 1e-9 * t)
-                .map(|r| r.row.clone())
-        };
-        let at1 = |t: f64| {
-            r1.history
-                .iter()
-                .find(|r| (r.t - t).abs() < 1e-9 * t)
-                .cloned()
-        };
-        let (a10, a100, b10, b100) = (
-            at3(10.0).expect("row"),
-            at3(100.0).expect("row"),
-            at1(10.0).expect("row"),
-            at1(100.0).expect("row"),
-        );
-        let e = |x: f64, y: f64, s: f64| format!("{:+.3}%", 100.0 * (x - y) / s);
+        // Reference: the 1D column with the same material and load keys,
+        // converged far beyond the 3D mesh (issue 7's reference).
+        let mut o1: Vec<(String, String)> = set
+            .iter()
+            .filter(|(k, _)| {
+                !k.starts_with("solver.") && !k.starts_with("mesh.") && k != "time.rtol"
+            })
+            .cloned()
+            .collect();
+        o1.extend([
+            ("model.flow".into(), flow.into()),
+            ("discretisation.nodes".into(), "641".into()),
+            ("time.rtol".into(), "1e-8".into()),
+            ("output.times".into(), times.clone()),
+        ]);
+        let r1 = confined1d::run(&case::load(case1, &o1)?.case.setup(case1)?);
+        if let Some(e) = r1.failure {
+            return Err(e);
+        }
         let s = &run.stats;
         println!(
-            "{:<12} {:>9} {:>6} {:>4} {:>7} {:>7} {:>9.1} {:>9.1} {:>8.1} {:>8.1} {:>9.0} {:>10} {:>10} {:>10}",
-            flow, pb.n, s.steps, s.rejected_steps, s.newton_iterations, s.factorizations, s.assembly_seconds, s.factor_seconds, s.solve_seconds, run.wall_seconds,
-            crate::run3d::peak_memory_mib().unwrap_or(f64::NAN),
-            e(a10.top_displacement, b10.top_displacement, b10.top_displacement),
-            e(a100.top_displacement, b100.top_displacement, b100.top_displacement),
-            e(a100.p_bottom, b100.p_bottom, b100.load.abs())
+            "\n{flow}: {} unknowns, {} steps ({} rejected), {} Newton, {} factorizations; assembly {:.1} s, factor {:.1} s, solve {:.1} s, wall {:.1} s, peak {:.0} MiB",
+            pb.n, s.steps, s.rejected_steps, s.newton_iterations, s.factorizations, s.assembly_seconds, s.factor_seconds, s.solve_seconds, run.wall_seconds,
+            crate::run3d::peak_memory_mib().unwrap_or(f64::NAN)
+        );
+        println!(
+            "{:>7} {:>9} {:>9} {:>9} {:>9} {:>10} {:>10}",
+            "t (s)", "u_top", "outflow", "p(0)", "psc(0)", "J(0)", "<f>"
+        );
+        let peak = r1
+            .history
+            .iter()
+            .map(|r| r.top_outflow.abs())
+            .fold(0.0, f64::max);
+        let mut worst = [0.0f64; 6];
+        for &t in &BENCH_3D_TIMES {
+            let find3 = run.history.iter().find(|r| (r.row.t - t).abs() < 1e-9 * t);
+            let find1 = r1.history.iter().find(|r| (r.t - t).abs() < 1e-9 * t);
+            let (Some(a), Some(b)) = (find3.map(|r| &r.row), find1) else {
+                continue;
+            };
+            let rel = |x: f64, y: f64, s: f64| (x - y) / s;
+            let e = [
+                rel(
+                    a.top_displacement,
+                    b.top_displacement,
+                    b.top_displacement.abs(),
+                ),
+                rel(
+                    a.top_outflow,
+                    b.top_outflow,
+                    b.top_outflow.abs().max(0.01 * peak),
+                ),
+                rel(
+                    a.p_bottom,
+                    b.p_bottom,
+                    b.p_bottom.abs().max(0.01 * b.load.abs()),
+                ),
+                rel(
+                    a.psc_bottom,
+                    b.psc_bottom,
+                    b.psc_bottom.abs().max(0.01 * b.load.abs()),
+                ),
+                a.j_bottom - b.j_bottom,
+                a.mean_f - b.mean_f,
+            ];
+            for (w, v) in worst.iter_mut().zip(&e) {
+                *w = w.max(v.abs());
+            }
+            let pc = |v: f64| format!("{:+.3}%", 100.0 * v);
+            println!(
+                "{t:>7} {:>9} {:>9} {:>9} {:>9} {:>+10.2e} {:>+10.2e}",
+                pc(e[0]),
+                pc(e[1]),
+                pc(e[2]),
+                pc(e[3]),
+                e[4],
+                e[5]
+            );
+        }
+        let pc = |v: f64| format!("{:.3}%", 100.0 * v);
+        println!(
+            "{:>7} {:>9} {:>9} {:>9} {:>9} {:>10.2e} {:>10.2e}",
+            "worst",
+            pc(worst[0]),
+            pc(worst[1]),
+            pc(worst[2]),
+            pc(worst[3]),
+            worst[4],
+            worst[5]
         );
     }
-    println!("errors: u_top relative to the 1D value; p(0) relative to the applied load");
     Ok(())
 }

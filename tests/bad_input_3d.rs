@@ -68,6 +68,8 @@ fn compaction_stops_the_run_with_a_diagnosis() {
         "--set",
         "load.gamma=2000.0",
         "--set",
+        "mesh.file=\"../../meshes/cylinder_coarse.msh\"",
+        "--set",
         "time.t_end=10.0",
         "--set",
         "output.times=[]",

@@ -6,15 +6,24 @@ use biphasic::case;
 use common::*;
 use std::path::Path;
 
-/// The shipped cylinder case with its text edited by `edit`, then overrides.
+/// The shipped cylinder case with its text edited by `edit`, then overrides
+/// (on the coarse mesh at rtol 1e-3, as `cylinder_setup`).
 fn setup_with(
     edit: impl Fn(&str) -> String,
     overrides: &[(&str, &str)],
 ) -> biphasic::Result<biphasic::physics::Setup3d> {
     let path = Path::new(CYLINDER_CASE);
     let text = edit(&std::fs::read_to_string(path).unwrap());
-    case::parse_case(&text, path, &common::overrides(overrides))?.setup_3d(path)
+    let mut all = vec![
+        ("mesh.file", "\"../../meshes/cylinder_coarse.msh\""),
+        ("time.rtol", "1e-3"),
+    ];
+    all.extend_from_slice(overrides);
+    case::parse_case(&text, path, &common::overrides(&all))?.setup_3d(path)
 }
+
+/// The shipped case's top load (a follower pressure since issue 7).
+const FOLLOWER: &str = "[[boundary]]\ngroup = \"top\"\nkind = \"follower-pressure\"\n";
 
 const TRACTION: &str =
     "[[boundary]]\ngroup = \"top\"\nkind = \"traction\"\ndirection = [0.0, 0.0, 1.0]\n";
@@ -24,19 +33,11 @@ const SHORT: [(&str, &str); 2] = [("time.t_end", "10"), ("output.times", "[10.0]
 fn follower_pressure_equals_nominal_traction_in_confined_compression() {
     // The top stays flat and the wall holds u_x = u_y = 0, so J F⁻ᵀ N = e_z:
     // the pressure on the current top is the nominal traction.
-    let traction = run_3d(setup_with(|s| s.to_string(), &SHORT).unwrap());
-    let follower = run_3d(
-        setup_with(
-            |s| {
-                s.replace(
-                    TRACTION,
-                    "[[boundary]]\ngroup = \"top\"\nkind = \"follower-pressure\"\n",
-                )
-            },
-            &SHORT,
-        )
-        .unwrap(),
-    );
+    assert!(std::fs::read_to_string(CYLINDER_CASE)
+        .unwrap()
+        .contains(FOLLOWER));
+    let traction = run_3d(setup_with(|s| s.replace(FOLLOWER, TRACTION), &SHORT).unwrap());
+    let follower = run_3d(setup_with(|s| s.to_string(), &SHORT).unwrap());
     let (a, b) = (at3(&traction.history, 10.0), at3(&follower.history, 10.0));
     println!(
         "u_top: traction {:.9e}, follower {:.9e}; p(0): {:.6} vs {:.6}; steps {} vs {}",
@@ -62,7 +63,7 @@ fn displacement_driven_by_a_curve() {
     // Displacement-controlled confined compression: the top plate moves
     // down 0.1 mm over 10 s (curve "ramp") and is drained.
     let edit = |s: &str| {
-        s.replace(TRACTION, "[[boundary]]\ngroup = \"top\"\nkind = \"displacement\"\ncomponents = [\"z\"]\nvalue = -1e-4\ncurve = \"ramp\"\n\n[curves.ramp]\nkind = \"ramp-hold\"\nt_ramp = 10.0\n")
+        s.replace(FOLLOWER, "[[boundary]]\ngroup = \"top\"\nkind = \"displacement\"\ncomponents = [\"z\"]\nvalue = -1e-4\ncurve = \"ramp\"\n\n[curves.ramp]\nkind = \"ramp-hold\"\nt_ramp = 10.0\n")
     };
     let run = run_3d(
         setup_with(

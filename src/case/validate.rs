@@ -667,6 +667,16 @@ impl Case {
             "s",
         )?;
         let dt_max = c.positive("solver.dt_max", s.dt_max.unwrap_or(0.1 * t_end), "s")?;
+        // A step cap below the smallest step would never reach t_end.
+        let h_min = crate::physics::stepping::min_step(t_end);
+        for (key, v) in [("solver.dt_max", dt_max), ("solver.dt_initial", dt_initial)] {
+            if v < h_min {
+                return c.fail(
+                    key,
+                    format!("{v:e} s is below the smallest step, 1e-8 × t_end = {h_min:e} s"),
+                );
+            }
+        }
         let max_newton = s.max_newton.unwrap_or(12);
         if !(1..=100).contains(&max_newton) {
             return c.fail(

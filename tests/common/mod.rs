@@ -96,8 +96,21 @@ pub const CYLINDER_CASE: &str = concat!(
     "/cases/paper/cylinder_confined.toml"
 );
 
-/// The shipped 3D cylinder case with overrides, validated (mesh read).
+/// The shipped 3D cylinder case on the coarse mesh at rtol = 1e-3 (the
+/// tests' fast workhorse: ~3x quicker than the shipped defaults), with
+/// overrides, validated (mesh read). Overrides of `mesh.file` and
+/// `time.rtol` win.
 pub fn cylinder_setup(o: &[(&str, &str)]) -> biphasic::physics::Setup3d {
+    let mut all = vec![
+        ("mesh.file", "\"../../meshes/cylinder_coarse.msh\""),
+        ("time.rtol", "1e-3"),
+    ];
+    all.extend_from_slice(o);
+    cylinder_defaults_setup(&all)
+}
+
+/// The shipped 3D cylinder case at its own defaults, with overrides.
+pub fn cylinder_defaults_setup(o: &[(&str, &str)]) -> biphasic::physics::Setup3d {
     shipped(CYLINDER_CASE, o)
         .setup_3d(Path::new(CYLINDER_CASE))
         .unwrap()
