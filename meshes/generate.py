@@ -18,9 +18,11 @@ MESHES = [
     # neighbouring layers (thinnest at the drained top).
     ("cylinder.geo", "cylinder_coarse.msh", {"h": 1.5e-3, "n": 6, "q": 1.5}, False),
     ("cylinder.geo", "cylinder_medium.msh", {"h": 1.5e-3, "n": 12, "q": 1.2}, True),
-    # the shipped case's default: the fewest layers that keep every history
-    # column within 0.5% of 1D at 10, 50, 100 s (issue 7; README, 3D verification)
-    ("cylinder.geo", "cylinder_graded.msh", {"h": 1.5e-3, "n": 16, "q": 1.15}, True),
+    # the shipped case's default (issue 7): 24 mildly graded layers, because
+    # the hold's accuracy needs the bottom resolved as well as the top
+    # (6 → 16 layers cut the Darcy γ = 1 kg p(0, 100 s) error 9.4% → 1.3%,
+    # quadratically); a coarser lateral size pays for them.
+    ("cylinder.geo", "cylinder_graded.msh", {"h": 2e-3, "n": 24, "q": 1.08}, True),
     ("cylinder.geo", "cylinder_fine.msh", {"h": 0.8e-3, "n": 16, "q": 1.15}, True),
     ("square_column.geo", "square_column.msh", {"h": 0.5e-3}, False),
 ]
