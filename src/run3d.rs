@@ -224,6 +224,7 @@ pub fn run(loaded: &LoadedCase, out: &Path, report: &mut Reporter) -> Result<Run
         "solve_seconds": run.stats.solve_seconds,
         "wall_seconds": run.wall_seconds,
         "peak_memory_mib": peak_memory_mib(),
+        "linear_fallback": pb.linear_fallback,
         "unknowns": pb.n,
         "free_unknowns": pb.n_free,
         "nonzeros": pb.matrix.nnz(),
@@ -255,6 +256,11 @@ pub fn run(loaded: &LoadedCase, out: &Path, report: &mut Reporter) -> Result<Run
         run.mean_f,
         run.mean_beta.map_or("-".into(), |b| format!("{b:.4e} 1/m"))
     ));
+    if let Some(why) = &pb.linear_fallback {
+        report.line(format!(
+            "  LDLᵀ of the symmetric tangent failed ({why}); the run went on with LU of the consistent tangent"
+        ));
+    }
     if let Some(e) = &run.failure {
         report.line(format!("  FAILED: {e}"));
     }
