@@ -42,6 +42,7 @@ def runs_1d_3d(tmp_path_factory) -> tuple[pathlib.Path, pathlib.Path]:
     d3 = tmp_path_factory.mktemp("cylinder")
     d1 = tmp_path_factory.mktemp("column")
     common = ["--set", "time.t_end=20.0", "--set", "output.times=[10.0, 20.0]"]
-    biphasic("run", "cases/paper/cylinder_confined.toml", "--out", str(d3), *common)
+    coarse = ["--set", 'mesh.file="../../meshes/cylinder_coarse.msh"', "--set", "time.rtol=1e-3"]
+    biphasic("run", "cases/paper/cylinder_confined.toml", "--out", str(d3), *common, *coarse)
     biphasic("run", "cases/paper/confined_1d.toml", "--out", str(d1), *common, "--set", "time.rtol=1e-5")
     return d3, d1
