@@ -3,18 +3,10 @@
 
 mod common;
 use common::scratch_dir;
-use std::process::Command;
 
 fn run(args: &[&str]) -> (Option<i32>, String) {
-    let o = Command::new(env!("CARGO_BIN_EXE_biphasic"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    (
-        o.status.code(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
+    let (code, err, _) = common::run_cli(args);
+    (code, err)
 }
 
 #[test]

@@ -12,14 +12,7 @@ use common::*;
 /// relative error of a vanishing quantity measures nothing).
 fn errors(flow: &str, mesh: &str, t_end: f64, times: &[f64]) -> Vec<[f64; 4]> {
     let te = t_end.to_string();
-    let ot = format!(
-        "[{}]",
-        times
-            .iter()
-            .map(|t| format!("{t:.1}"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
+    let ot = times_toml(times);
     let mesh_key = format!("\"../../meshes/{mesh}\"");
     let d3 = run_3d(cylinder_setup(&[
         ("model.flow", flow),

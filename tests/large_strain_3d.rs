@@ -12,14 +12,7 @@ use common::*;
 /// to at least 1% of its peak), p(0) relative to max(|p|, 1% of the load),
 /// J(0) absolute: the measures of issue 7.
 fn errors_vs_1d(flow: &str, gamma: &str, times: &[f64]) -> Vec<[f64; 4]> {
-    let ot = format!(
-        "[{}]",
-        times
-            .iter()
-            .map(|t| format!("{t:.1}"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
+    let ot = times_toml(times);
     let d3 = run_3d(cylinder_defaults_setup(&[
         ("model.flow", flow),
         ("load.gamma", gamma),

@@ -4,22 +4,8 @@
 //! internal; a step cap below the smallest step is refused at validation.
 
 mod common;
+use common::run_cli as run;
 use common::scratch_dir;
-use std::process::Command;
-
-fn run(args: &[&str]) -> (Option<i32>, String, f64) {
-    let clock = std::time::Instant::now();
-    let o = Command::new(env!("CARGO_BIN_EXE_biphasic"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    (
-        o.status.code(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-        clock.elapsed().as_secs_f64(),
-    )
-}
 
 #[test]
 fn overload_ends_with_a_compaction_named_by_element_position_and_load() {

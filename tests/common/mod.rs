@@ -134,3 +134,25 @@ pub fn at3(history: &[biphasic::physics::stepping::Row3d], t: f64) -> &HistoryRo
         .unwrap_or_else(|| panic!("no 3D row at t = {t}"))
         .row
 }
+
+/// `times` as a TOML array for `output.times`.
+pub fn times_toml(times: &[f64]) -> String {
+    let items: Vec<String> = times.iter().map(|t| format!("{t:.1}")).collect();
+    format!("[{}]", items.join(", "))
+}
+
+/// Run the `biphasic` binary from the crate root: exit code, stderr, and
+/// the wall time (s) it took.
+pub fn run_cli(args: &[&str]) -> (Option<i32>, String, f64) {
+    let clock = std::time::Instant::now();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_biphasic"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+        clock.elapsed().as_secs_f64(),
+    )
+}
