@@ -37,6 +37,8 @@ pub struct ColumnModel {
     faces: Vec<Face>,
     /// conservative scheme: control volume of the top node
     top_volume: f64,
+    /// the last `(t, J_top(t))` (see [`ColumnModel::top_j`])
+    top_cache: std::cell::Cell<Option<(f64, f64)>>,
 }
 
 /// Quantities reported at one instant (MODEL §7.2), on the N+1 nodes.
@@ -135,6 +137,7 @@ impl ColumnModel {
             k0R_node,
             faces,
             top_volume,
+            top_cache: std::cell::Cell::new(None),
         }
     }
 
@@ -147,8 +150,22 @@ impl ColumnModel {
         self.z[self.z.len() - 1]
     }
 
-    /// J at the drained top: the root of `Psc(J) = T̄(t)` [54b].
+    /// J at the drained top: the root of `Psc(J) = T̄(t)` [54b]. Every
+    /// Newton iteration of a stage, and the snapshot after the step, ask
+    /// for the same t, and each answer is a scalar Newton solve: the last
+    /// one is kept.
     pub fn top_j(&self, t: f64) -> Result<f64, StepFailure> {
+        if let Some((tt, j)) = self.top_cache.get() {
+            if tt == t {
+                return Ok(j);
+            }
+        }
+        let j = self.solve_top_j(t)?;
+        self.top_cache.set(Some((t, j)));
+        Ok(j)
+    }
+
+    fn solve_top_j(&self, t: f64) -> Result<f64, StepFailure> {
         let target = self.load.traction(t);
         let solid = &self.mixture.solid;
         let phi = self.phi_sR();
@@ -392,9 +409,6 @@ pub(crate) struct ColumnOde<'a> {
     jac: Tridiagonal,
     lu: ShiftedLu,
     scratch: Vec<f64>,
-    /// The last `(t, J_top(t))`: every Newton iteration of a stage asks
-    /// for the same t, and each answer is a scalar Newton solve.
-    top: Option<(f64, f64)>,
     /// The largest |p| (Pa) of the column at an accepted state, and at the
     /// state last given to `error_weights`.
     peak_p: f64,
@@ -412,20 +426,8 @@ impl<'a> ColumnOde<'a> {
             jac: Tridiagonal::zeros(n),
             lu: ShiftedLu::default(),
             scratch: vec![0.0; n],
-            top: None,
             peak_p: 0.0,
             trial_p_max: 0.0,
-        }
-    }
-
-    fn top_j(&mut self, t: f64) -> Result<f64, StepFailure> {
-        match self.top {
-            Some((tt, j)) if tt == t => Ok(j),
-            _ => {
-                let j = self.model.top_j(t)?;
-                self.top = Some((t, j));
-                Ok(j)
-            }
         }
     }
 }
@@ -436,7 +438,7 @@ impl StiffProblem for ColumnOde<'_> {
     }
 
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), StepFailure> {
-        let top = self.top_j(t)?;
+        let top = self.model.top_j(t)?;
         self.model.full(y, top, &mut self.J)?;
         self.model
             .assemble(&self.J, &mut self.P, &mut self.dP, dy, None);
@@ -444,7 +446,7 @@ impl StiffProblem for ColumnOde<'_> {
     }
 
     fn prepare(&mut self, t: f64, y: &[f64], c: f64) -> Result<(), StepFailure> {
-        let top = self.top_j(t)?;
+        let top = self.model.top_j(t)?;
         self.model.full(y, top, &mut self.J)?;
         self.model.assemble(
             &self.J,
@@ -483,11 +485,17 @@ impl StiffProblem for ColumnOde<'_> {
     fn error_weights(&mut self, t: f64, y0: &[f64], y1: &[f64], o: &Options, w: &mut [f64]) {
         let solid = &self.model.mixture.solid;
         let load = self.model.load.traction(t);
-        // Psc and its slope at the new state, once per node (this runs
-        // once per step; the old state's pressures would change p_max by
-        // one step's worth and cost as much again).
-        self.model.nodal_stress_eps(y1, &mut self.P, &mut self.dP);
-        let p_now = self.P.iter().fold(0.0f64, |m, &p| m.max((p - load).abs()));
+        // Psc and its slope as the last evaluation left them: the integrator
+        // asks for weights right after `prepare` at y0 = y1, or after the
+        // last stage's Newton iterations, whose last iterate is within the
+        // Newton tolerance of y1. Weights need no more than that, and
+        // evaluating the stresses afresh cost 3% of a run.
+        if self.P.len() != y1.len() + 1 {
+            self.model.nodal_stress_eps(y1, &mut self.P, &mut self.dP);
+        }
+        let p_now = self.P[..y1.len()]
+            .iter()
+            .fold(0.0f64, |m, &p| m.max((p - load).abs()));
         self.trial_p_max = p_now;
         let p_weight = o.atol * solid.hm() + o.rtol * p_now.max(0.01 * self.peak_p);
         for (i, w) in w.iter_mut().enumerate() {
