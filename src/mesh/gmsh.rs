@@ -50,6 +50,52 @@ struct Raw {
     names: HashMap<(usize, i64), String>,
 }
 
+impl Raw {
+    /// Add node `tag`; `place` says where it was read, for the message. A
+    /// repeated tag or a coordinate that is not finite is an error here, at
+    /// read time: later it surfaces as a wrong geometry or a failed solve.
+    fn add_node(&mut self, tag: u64, c: [f64; 3], path: &Path, place: &str) -> Result<()> {
+        if let Some(k) = c.iter().position(|v| !v.is_finite()) {
+            return Err(mesh_error(
+                path,
+                format!(
+                    "{place}: node {tag} has a coordinate that is not a finite number ({} = {})",
+                    ["x", "y", "z"][k],
+                    c[k]
+                ),
+            ));
+        }
+        if self.tag_to_index.insert(tag, self.nodes.len()).is_some() {
+            return Err(mesh_error(
+                path,
+                format!("{place}: node tag {tag} appears twice"),
+            ));
+        }
+        self.nodes.push(Vector3::new(c[0], c[1], c[2]));
+        Ok(())
+    }
+}
+
+/// The number of nodes of a gmsh element type, where the reader knows it.
+fn nodes_of_type(t: i64) -> Option<usize> {
+    Some(match t {
+        1 => 2,
+        2 => 3,
+        3 => 4,
+        4 => 4,
+        5 => 8,
+        6 => 6,
+        7 => 5,
+        8 => 3,
+        9 => 6,
+        10 => 9,
+        11 => 10,
+        15 => 1,
+        16 => 8,
+        _ => return None,
+    })
+}
+
 /// `$PhysicalNames`: `dim tag "name"` lines.
 fn physical_names(bytes: &[u8], path: &Path) -> Result<HashMap<(usize, i64), String>> {
     let mut out = HashMap::new();
@@ -91,6 +137,12 @@ fn find(hay: &[u8], needle: &[u8]) -> Option<usize> {
 /// Read a gmsh mesh; 4-node tets are upgraded to 10-node ones.
 pub fn read(path: &Path) -> Result<Mesh> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    parse(&bytes, path)
+}
+
+/// A gmsh file's bytes as a mesh; `path` names it in messages. Never
+/// panics: every malformed input is an error (tests/fuzz_mesh.rs).
+pub fn parse(bytes: &[u8], path: &Path) -> Result<Mesh> {
     let header = find(&bytes, b"$MeshFormat")
         .ok_or_else(|| mesh_error(path, "not a gmsh file: no $MeshFormat"))?;
     let version_text =
@@ -102,16 +154,16 @@ pub fn read(path: &Path) -> Result<Mesh> {
         .and_then(|v| v.parse().ok())
         .ok_or_else(|| mesh_error(path, "unreadable $MeshFormat"))?;
     let mut raw = if (4.0..5.0).contains(&version) {
-        read_v4(&bytes, path)?
+        read_v4(bytes, path)?
     } else if (2.0..3.0).contains(&version) {
-        read_v2(&bytes, path)?
+        read_v2(bytes, path)?
     } else {
         return Err(mesh_error(
             path,
             format!("MSH version {version} is not supported (use 4.1 or 2.2)"),
         ));
     };
-    raw.names = physical_names(&bytes, path)?;
+    raw.names = physical_names(bytes, path)?;
     build(raw, path)
 }
 
@@ -148,8 +200,7 @@ fn read_v4(bytes: &[u8], path: &Path) -> Result<Raw> {
             }
         }
         for (i, n) in block.nodes.iter().enumerate() {
-            raw.tag_to_index.insert(by_index[i], raw.nodes.len());
-            raw.nodes.push(Vector3::new(n.x, n.y, n.z));
+            raw.add_node(by_index[i], [n.x, n.y, n.z], path, "$Nodes")?;
         }
     }
     let entities = msh
@@ -213,6 +264,25 @@ fn push_element(
     Ok(())
 }
 
+/// After `count` entries the section must end: a count smaller than the
+/// data silently dropped elements (450 tets read as 418).
+fn end_of_section<'a>(
+    lines: &mut impl Iterator<Item = (usize, &'a str)>,
+    end: &str,
+    count: usize,
+    last: usize,
+    bad: &impl Fn(usize, &str) -> Error,
+) -> Result<()> {
+    match lines.next() {
+        Some((_, l)) if l.trim() == end => Ok(()),
+        Some((n, _)) => Err(bad(
+            n,
+            &format!("expected {end} after the {count} entries the section announces: is its count right?"),
+        )),
+        None => Err(bad(last, &format!("missing {end}"))),
+    }
+}
+
 /// A minimal MSH 2.2 ASCII reader: `$Nodes` and `$Elements`.
 fn read_v2(bytes: &[u8], path: &Path) -> Result<Raw> {
     let text = std::str::from_utf8(bytes).map_err(|_| {
@@ -240,11 +310,13 @@ fn read_v2(bytes: &[u8], path: &Path) -> Result<Raw> {
             "$Nodes" => {
                 let (n, count) = lines.next().ok_or_else(|| bad(0, "truncated $Nodes"))?;
                 let count: usize = count.trim().parse().map_err(|_| bad(n, "bad node count"))?;
+                let mut last = n;
                 for _ in 0..count {
-                    let (n, l) = lines.next().ok_or_else(|| bad(n, "truncated $Nodes"))?;
+                    let (n, l) = lines.next().ok_or_else(|| bad(last, "truncated $Nodes"))?;
+                    last = n;
                     let v: Vec<&str> = l.split_whitespace().collect();
-                    if v.len() < 4 {
-                        return Err(bad(n, "expected: tag x y z"));
+                    if v.len() != 4 {
+                        return Err(bad(n, "expected: tag x y z (is the $Nodes count right?)"));
                     }
                     let tag: u64 = v[0].parse().map_err(|_| bad(n, "bad node tag"))?;
                     let c: Vec<f64> = v[1..4]
@@ -252,9 +324,9 @@ fn read_v2(bytes: &[u8], path: &Path) -> Result<Raw> {
                         .map(|s| s.parse::<f64>())
                         .collect::<std::result::Result<_, _>>()
                         .map_err(|_| bad(n, "bad coordinate"))?;
-                    raw.tag_to_index.insert(tag, raw.nodes.len());
-                    raw.nodes.push(Vector3::new(c[0], c[1], c[2]));
+                    raw.add_node(tag, [c[0], c[1], c[2]], path, &format!("line {}", n + 1))?;
                 }
+                end_of_section(&mut lines, "$EndNodes", count, last, &bad)?;
             }
             "$Elements" => {
                 let (n, count) = lines.next().ok_or_else(|| bad(0, "truncated $Elements"))?;
@@ -262,19 +334,47 @@ fn read_v2(bytes: &[u8], path: &Path) -> Result<Raw> {
                     .trim()
                     .parse()
                     .map_err(|_| bad(n, "bad element count"))?;
+                let mut last = n;
                 for _ in 0..count {
-                    let (n, l) = lines.next().ok_or_else(|| bad(n, "truncated $Elements"))?;
+                    let (n, l) = lines
+                        .next()
+                        .ok_or_else(|| bad(last, "truncated $Elements"))?;
+                    last = n;
                     let v: Vec<i64> = l
                         .split_whitespace()
                         .map(|s| s.parse::<i64>())
                         .collect::<std::result::Result<_, _>>()
-                        .map_err(|_| bad(n, "bad element line"))?;
-                    if v.len() < 3 {
-                        return Err(bad(n, "bad element line"));
+                        .map_err(|_| bad(n, "bad element line (is the $Elements count right?)"))?;
+                    if v.len() < 3 || v[0] < 0 || v[2] < 0 {
+                        return Err(bad(n, "expected: id type ntags tags… nodes…"));
                     }
                     let (id, t, ntags) = (v[0] as u64, v[1], v[2] as usize);
+                    let Some(node_tags) = v.get(3 + ntags..) else {
+                        return Err(bad(
+                            n,
+                            &format!(
+                                "element {id}: {ntags} tags announced, the line has {}",
+                                v.len() - 3
+                            ),
+                        ));
+                    };
+                    if let Some(k) = nodes_of_type(t) {
+                        if node_tags.len() != k {
+                            return Err(bad(
+                                n,
+                                &format!(
+                                    "element {id}: a {} has {k} nodes, the line gives {}",
+                                    element_name(t),
+                                    node_tags.len()
+                                ),
+                            ));
+                        }
+                    }
+                    if node_tags.iter().any(|&x| x < 0) {
+                        return Err(bad(n, &format!("element {id}: a negative node tag")));
+                    }
                     let phys = if ntags > 0 { v[3] } else { 0 };
-                    let nodes: Vec<u64> = v[3 + ntags..].iter().map(|&x| x as u64).collect();
+                    let nodes: Vec<u64> = node_tags.iter().map(|&x| x as u64).collect();
                     let dim = match t {
                         4 | 5 | 6 | 7 | 11 | 12 | 13 | 14 | 17 => 3,
                         2 | 3 | 9 | 10 | 16 => 2,
@@ -282,6 +382,7 @@ fn read_v2(bytes: &[u8], path: &Path) -> Result<Raw> {
                     };
                     push_element(&mut raw, path, dim, t, id, nodes, phys)?;
                 }
+                end_of_section(&mut lines, "$EndElements", count, last, &bad)?;
             }
             _ => {}
         }
@@ -337,8 +438,12 @@ fn build(raw: Raw, path: &Path) -> Result<Mesh> {
         if linear {
             corner_tets.push([idx[0], idx[1], idx[2], idx[3]]);
         } else {
-            let mut a = [0; 10];
-            a.copy_from_slice(&idx);
+            let a: [usize; 10] = idx.as_slice().try_into().map_err(|_| {
+                mesh_error(
+                    path,
+                    format!("element {id}: a tetrahedron with {} nodes", idx.len()),
+                )
+            })?;
             mesh.tets.push(a);
         }
         mesh.tet_ids.push(*id);
@@ -351,12 +456,21 @@ fn build(raw: Raw, path: &Path) -> Result<Mesh> {
             .map(|&t| index(t, "a boundary triangle"))
             .collect::<Result<_>>()?;
         let g = group_of(2, *phys);
-        if idx.len() == 3 {
-            corner_tris.push(([idx[0], idx[1], idx[2]], g));
-        } else {
-            let mut a = [0; 6];
-            a.copy_from_slice(&idx);
-            mesh.faces.push(Face { nodes: a, group: g });
+        match (idx.len(), linear) {
+            (3, _) => corner_tris.push(([idx[0], idx[1], idx[2]], g)),
+            (6, false) => {
+                let a: [usize; 6] = idx.as_slice().try_into().expect("six");
+                mesh.faces.push(Face { nodes: a, group: g });
+            }
+            (6, true) => {
+                return Err(mesh_error(path, "4-node tetrahedra with 6-node boundary triangles: save the mesh with one element order throughout (Mesh.ElementOrder)"));
+            }
+            (k, _) => {
+                return Err(mesh_error(
+                    path,
+                    format!("a boundary triangle with {k} nodes"),
+                ));
+            }
         }
     }
     mesh.groups = groups;

@@ -8,7 +8,7 @@
 mod gmsh;
 mod topology;
 
-pub use gmsh::read;
+pub use gmsh::{parse, read};
 pub use topology::{upgrade_to_p2, Quality};
 
 use nalgebra::Vector3;
