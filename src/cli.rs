@@ -229,7 +229,16 @@ fn sweep_runs(beta: &str, k0r: Option<&str>) -> Result<Vec<(String, Option<f64>)
             });
         }
     }
-    laws.dedup();
+    // Every (law, k0R) once: a repeated entry wrote the same folder from
+    // two threads at once.
+    let mut seen = std::collections::HashSet::new();
+    laws.retain(|l| seen.insert(l.clone()));
+    if laws.is_empty() {
+        return Err(Error::Usage {
+            argument: format!("--beta {beta:?}"),
+            message: "no law given: name laws (see `biphasic laws`), all, or darcy".into(),
+        });
+    }
     let ks: Vec<Option<f64>> = match k0r {
         None => vec![None],
         Some(list) => list
@@ -243,6 +252,11 @@ fn sweep_runs(beta: &str, k0r: Option<&str>) -> Result<Vec<(String, Option<f64>)
             })
             .collect::<Result<_>>()?,
     };
+    let mut seen_k = std::collections::HashSet::new();
+    let ks: Vec<Option<f64>> = ks
+        .into_iter()
+        .filter(|k| seen_k.insert(k.map(f64::to_bits)))
+        .collect();
     Ok(ks
         .iter()
         .flat_map(|k| laws.iter().map(move |l| (l.clone(), *k)))
@@ -271,7 +285,7 @@ fn sweep(
     set: &[(String, String)],
     report: &mut Reporter,
 ) -> Result<()> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = case::read_text(path)?;
     let runs = sweep_runs(beta, k0r)?;
     // Parse and validate every run before any of them starts.
     let prepared: Vec<(String, f64, case::Case, Setup)> = runs
@@ -455,7 +469,7 @@ pub const BENCH_TOLERANCE: f64 = 5e-3;
 pub const BENCH_J_TOLERANCE: f64 = 2e-4;
 
 fn bench(path: &Path, repeat: usize, set: &[(String, String)]) -> Result<()> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = case::read_text(path)?;
     let build = |law: &str, k: f64, extra: &[(String, String)]| -> Result<Setup> {
         let o = run_overrides(extra, law, Some(k));
         case::parse_case(&text, path, &o)?.setup(path)

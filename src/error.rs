@@ -36,6 +36,11 @@ pub enum Error {
     #[error("{argument}: {message}")]
     Argument { argument: String, message: String },
 
+    /// The command line is malformed where clap cannot tell (exit 2, like
+    /// clap's own usage errors).
+    #[error("{argument}: {message}")]
+    Usage { argument: String, message: String },
+
     /// The solid matrix was compacted: J ≤ φsR (MODEL §1) or J ≤ 0.
     #[error("compaction at t = {t:.6e} s, {location}: J = {j:.6} ≤ phi_sR = {phi_sr} (the solid matrix cannot be compressed further; reduce the load or check the parameters)")]
     Compaction {
@@ -65,6 +70,7 @@ impl Error {
         match self {
             Error::Compaction { .. } | Error::NoConvergence { .. } | Error::BenchRun { .. } => 1,
             Error::Case { .. } | Error::Argument { .. } | Error::Mesh { .. } => 3,
+            Error::Usage { .. } => 2,
             Error::LinearSolve(_) => 1,
             Error::Io { .. } => 4,
         }

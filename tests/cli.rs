@@ -111,7 +111,8 @@ fn bad_input_is_one_line_and_exit_code_3() {
         "--set",
         "novalue",
     ]);
-    assert_eq!(o.status.code(), Some(3));
+    // A malformed option is a usage error, as the README's exit codes say.
+    assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("expected KEY=VALUE"));
 }
 
@@ -216,5 +217,68 @@ fn laws_lists_all_ten() {
         "aminian",
     ] {
         assert!(text.contains(name), "{name}");
+    }
+}
+
+#[test]
+fn usage_errors_exit_2_and_a_non_utf8_case_is_invalid() {
+    // `--set KEY` without a value is a usage error (it exited 3).
+    let o = biphasic(&["check", "cases/paper/confined_1d.toml", "--set", "solid.Hm"]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    // An empty law list (it ran zero runs and exited 0).
+    let out = scratch_dir("empty-sweep");
+    let o = biphasic(&[
+        "sweep",
+        "cases/paper/confined_1d.toml",
+        "--beta",
+        "",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no law given"));
+    // A case file that is not UTF-8 is an invalid case (3), not an I/O error (4).
+    let bad = out.join("latin1.toml");
+    std::fs::write(&bad, b"[model]\nkind = \"confined-1d\" # \xe9\n").unwrap();
+    let o = biphasic(&["check", bad.to_str().unwrap()]);
+    assert_eq!(
+        o.status.code(),
+        Some(3),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(String::from_utf8_lossy(&o.stderr).contains("not UTF-8"));
+}
+
+#[test]
+fn a_repeated_sweep_entry_runs_once() {
+    // `--beta tek,jones,tek` had two threads writing one folder; it failed
+    // in about 1 run in 3 to 30 with a missing history.csv.
+    for attempt in 0..5 {
+        let out = scratch_dir(&format!("repeat-{attempt}"));
+        let o = biphasic(&[
+            "sweep",
+            "cases/paper/confined_1d.toml",
+            "--beta",
+            "tek,jones,tek",
+            "--k0r",
+            "1e-13,1e-13,1.0e-13",
+            "--out",
+            out.to_str().unwrap(),
+            "-q",
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let table = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+        assert_eq!(table.lines().count(), 3, "header and two runs:\n{table}");
     }
 }

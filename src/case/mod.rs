@@ -102,9 +102,25 @@ pub fn parse_case(text: &str, path: &Path, overrides: &[(String, String)]) -> Re
     })
 }
 
+/// A case file's text. A file that cannot be read is an I/O error (exit 4);
+/// one that is not UTF-8 text is an invalid case (exit 3).
+pub fn read_text(path: &Path) -> Result<String> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    String::from_utf8(bytes).map_err(|e| {
+        case_error(
+            path,
+            "file",
+            format!(
+                "not UTF-8 text (byte {} is invalid): a case file is TOML",
+                e.utf8_error().valid_up_to()
+            ),
+        )
+    })
+}
+
 /// Read a case file, apply overrides and validate it.
 pub fn load(path: &Path, overrides: &[(String, String)]) -> Result<LoadedCase> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = read_text(path)?;
     let case = parse_case(&text, path, overrides)?;
     case.validate(path)?;
     Ok(LoadedCase {
@@ -117,7 +133,7 @@ pub fn load(path: &Path, overrides: &[(String, String)]) -> Result<LoadedCase> {
 pub fn split_override(arg: &str) -> Result<(String, String)> {
     match arg.split_once('=') {
         Some((k, v)) if !k.trim().is_empty() => Ok((k.trim().to_string(), v.trim().to_string())),
-        _ => Err(Error::Argument {
+        _ => Err(Error::Usage {
             argument: format!("--set {arg}"),
             message: "expected KEY=VALUE, e.g. --set conductivity.k0R=1e-15".into(),
         }),

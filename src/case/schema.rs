@@ -32,8 +32,9 @@ pub struct Case {
     pub time: Time,
     #[serde(default)]
     pub output: Output,
-    #[serde(default)]
-    pub discretisation: Discretisation,
+    /// 1D only: the column's grid
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub discretisation: Option<Discretisation>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]

@@ -38,6 +38,14 @@ impl Checker<'_> {
         self.check(key, v, v > 0.0, &format!("> 0 ({unit})"))
     }
 
+    /// A required number: "missing" when absent, else > 0.
+    fn required_positive(&self, key: &str, v: Option<f64>, unit: &str) -> Result<f64> {
+        match v {
+            None => self.fail(key, format!("missing: give it in {unit}")),
+            Some(v) => self.positive(key, v, unit),
+        }
+    }
+
     fn absent<T>(&self, key: &str, v: &Option<T>, why: &str) -> Result<()> {
         if v.is_some() {
             return self.fail(key, format!("not used {why}; remove it"));
@@ -279,7 +287,7 @@ impl Case {
         match l.kind {
             LoadKind::RampHold => {
                 c.absent("load.points", &l.points, "by a ramp-hold load")?;
-                let t_ramp = c.positive("load.t_ramp", l.t_ramp.unwrap_or(f64::NAN), "s")?;
+                let t_ramp = c.required_positive("load.t_ramp", l.t_ramp, "s")?;
                 resolvable_ramp(c, "load.t_ramp", t_ramp, self.time.t_end)?;
                 match (l.gamma, l.traction) {
                     (Some(gamma), None) => {
@@ -403,8 +411,9 @@ impl Case {
             return c.fail("geometry.L", "missing: the 1D column needs its height (m)");
         };
         let length = c.positive("geometry.L", length, "m")?;
+        self.no_keys_of_the_other_model(c)?;
         let common = self.common(c, Some(length))?;
-        let d = &self.discretisation;
+        let d = &self.discretisation.clone().unwrap_or_default();
         if d.nodes < 3 || d.nodes > 1_000_000 {
             return c.fail(
                 "discretisation.nodes",
@@ -445,12 +454,54 @@ impl Case {
         })
     }
 
+    /// Keys that only the other model reads are errors, so that a case
+    /// never runs with part of it silently ignored.
+    fn no_keys_of_the_other_model(&self, c: &Checker) -> Result<()> {
+        let (kind, present): (&str, [(&str, bool); 4]) = match self.model.kind {
+            ModelKind::Confined1d => (
+                "confined-1d",
+                [
+                    ("mesh", self.mesh.is_some()),
+                    ("boundary", !self.boundary.is_empty()),
+                    ("curves", !self.curves.is_empty()),
+                    ("solver", self.solver.is_some()),
+                ],
+            ),
+            ModelKind::ThreeD => (
+                "3d",
+                [
+                    ("discretisation", self.discretisation.is_some()),
+                    ("geometry.L", self.geometry.length.is_some()),
+                    ("", false),
+                    ("", false),
+                ],
+            ),
+        };
+        for (key, is_there) in present {
+            if is_there {
+                let other = if kind == "3d" {
+                    "1D column's"
+                } else {
+                    "3D solver's"
+                };
+                return c.fail(
+                    key,
+                    format!(
+                        "is a {other} key, and this case has model.kind = \"{kind}\": remove it"
+                    ),
+                );
+            }
+        }
+        Ok(())
+    }
+
     /// Validate a 3D case and read its mesh.
     pub fn setup_3d(&self, path: &Path) -> Result<Setup3d> {
         let c = &Checker { path };
         if self.model.kind != ModelKind::ThreeD {
             return c.fail("model.kind", "this is a 1D case; use setup");
         }
+        self.no_keys_of_the_other_model(c)?;
         let common = self.common(c, None)?;
         let Some(mesh_input) = &self.mesh else {
             return c.fail("mesh.file", "missing: a 3D case needs a gmsh mesh");
@@ -596,7 +647,7 @@ impl Case {
                                 if *m {
                                     v[j] = number(&a[k]).map_or_else(
                                         || c.fail(&key("value"), "not a number"),
-                                        Ok,
+                                        |x| c.check(&key("value"), x, true, "finite (m)"),
                                     )?;
                                     k += 1;
                                 }
@@ -629,12 +680,16 @@ impl Case {
                     forbid("components", b.components.is_some())?;
                     let d = b.direction.unwrap_or([0.0, 0.0, 1.0]);
                     let v = nalgebra::Vector3::new(d[0], d[1], d[2]);
-                    if !(v.norm() > 0.0) || !v.iter().all(|x| x.is_finite()) {
-                        return c.fail(&key("direction"), "must be a non-zero vector");
+                    // Scale by the largest component before normalising: the
+                    // norm of [1e300, 0, 1] overflows, and the "unit" vector
+                    // came out zero, so no load was applied.
+                    let largest = v.amax();
+                    if !(largest > 0.0) || !v.iter().all(|x| x.is_finite()) {
+                        return c.fail(&key("direction"), "must be a finite, non-zero vector");
                     }
                     Boundary::Traction {
                         group,
-                        direction: v.normalize(),
+                        direction: (v / largest).normalize(),
                         magnitude: magnitude(c)?,
                     }
                 }
@@ -726,11 +781,7 @@ impl Case {
                     &input.points,
                     "by a ramp-hold curve",
                 )?;
-                let t_ramp = c.positive(
-                    &format!("{key}.t_ramp"),
-                    input.t_ramp.unwrap_or(f64::NAN),
-                    "s",
-                )?;
+                let t_ramp = c.required_positive(&format!("{key}.t_ramp"), input.t_ramp, "s")?;
                 resolvable_ramp(c, &format!("{key}.t_ramp"), t_ramp, self.time.t_end)?;
                 Ok(LoadCurve::RampHold { peak: 1.0, t_ramp })
             }
