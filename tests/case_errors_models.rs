@@ -132,3 +132,34 @@ fn a_huge_traction_direction_is_still_a_direction() {
         "{d:?}"
     );
 }
+
+#[test]
+fn messages_a_person_can_act_on() {
+    // Numbers in short form (1e300 was printed with its 301 digits).
+    let e = error_of(PAPER_CASE, |s| s, &[("solid.Hm", "-1e300")]);
+    assert!(e.contains("solid.Hm: -1e300 is out of range"), "{e}");
+    // A huge value is cut (a 10 MB string made a 10 MB error line).
+    let long = "x".repeat(100_000);
+    let e = error_of(
+        PAPER_CASE,
+        |s| s.replace("beta = \"tek\"", &format!("beta = \"{long}\"")),
+        &[],
+    );
+    assert!(
+        e.len() < 600 && e.contains("100002 characters"),
+        "{} chars: {}",
+        e.len(),
+        &e[..200.min(e.len())]
+    );
+    // A missing mesh names the case, the key and the absolute path tried.
+    let e = error_of(
+        CYLINDER_CASE,
+        |s| s,
+        &[("mesh.file", "\"../../meshes/nope.msh\"")],
+    );
+    assert!(
+        e.contains("cylinder_confined.toml: mesh.file: \"../../meshes/nope.msh\": no such file"),
+        "{e}"
+    );
+    assert!(e.contains("/cases/paper/../../meshes/nope.msh"), "{e}");
+}

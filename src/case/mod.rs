@@ -22,10 +22,17 @@ pub struct LoadedCase {
 }
 
 fn case_error(path: &Path, key: impl Into<String>, message: impl Into<String>) -> Error {
+    // A message quoting a huge value (a 10 MB string from the parser)
+    // stays one readable line: values are cut where the message is built,
+    // and the whole line here as a last resort.
+    let cut = |s: String, n: usize| match s.char_indices().nth(n) {
+        Some((i, _)) => format!("{}… ({} characters)", &s[..i], s.chars().count()),
+        None => s,
+    };
     Error::Case {
         path: path.to_path_buf(),
-        key: key.into(),
-        message: message.into(),
+        key: cut(key.into(), 120),
+        message: cut(message.into(), 400),
     }
 }
 

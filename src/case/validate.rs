@@ -29,7 +29,10 @@ impl Checker<'_> {
     /// `value` must be finite and satisfy `ok`; `allowed` says what is.
     fn check(&self, key: &str, value: f64, ok: bool, allowed: &str) -> Result<f64> {
         if !value.is_finite() || !ok {
-            return self.fail(key, format!("{value} is out of range: must be {allowed}"));
+            return self.fail(
+                key,
+                format!("{} is out of range: must be {allowed}", short(value)),
+            );
         }
         Ok(value)
     }
@@ -54,6 +57,26 @@ impl Checker<'_> {
     }
 }
 
+/// A number as a person reads it: plain between 1e-3 and 1e6, scientific
+/// outside (1e300 was printed with its 301 digits).
+pub fn short(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-3..1e6).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// A value of the case as it appears in a message, cut to about 80
+/// characters (a 10 MB string made a 10 MB error line).
+pub fn shown(v: &impl std::fmt::Display) -> String {
+    let text = v.to_string();
+    match text.char_indices().nth(80) {
+        Some((cut, _)) => format!("{}… ({} characters)", &text[..cut], text.chars().count()),
+        None => text,
+    }
+}
+
 fn number(v: &toml::Value) -> Option<f64> {
     match v {
         toml::Value::Float(x) => Some(*x),
@@ -67,7 +90,7 @@ fn numbers(c: &Checker, key: &str, v: Option<&toml::Value>) -> Result<Vec<f64>> 
         return c.fail(key, "missing or not an array of numbers");
     };
     a.iter()
-        .map(|x| number(x).map_or_else(|| c.fail(key, format!("{x} is not a number")), Ok))
+        .map(|x| number(x).map_or_else(|| c.fail(key, format!("{} is not a number", shown(x))), Ok))
         .collect()
 }
 
@@ -130,7 +153,10 @@ impl Case {
         let toml::Value::Table(t) = v else {
             return c.fail(
                 key,
-                format!("{v} must be a number (m⁴/(N·s)) or a profile table"),
+                format!(
+                    "{} must be a number (m⁴/(N·s)) or a profile table",
+                    shown(v)
+                ),
             );
         };
         for k in t.keys() {
@@ -225,7 +251,11 @@ impl Case {
                     let names: Vec<&str> = NamedBeta::ALL.iter().map(|l| l.name()).collect();
                     c.fail(
                         key,
-                        format!("unknown law {name:?}; expected one of {}", names.join(", ")),
+                        format!(
+                            "unknown law {}; expected one of {}",
+                            shown(&format!("{name:?}")),
+                            names.join(", ")
+                        ),
                     )
                 }
             },
@@ -233,7 +263,12 @@ impl Case {
                 let get = |k: &str, default: Option<f64>| -> Result<f64> {
                     match t.get(k) {
                         Some(v) => number(v).map_or_else(
-                            || c.fail(&format!("{key}.{k}"), format!("{v} is not a number")),
+                            || {
+                                c.fail(
+                                    &format!("{key}.{k}"),
+                                    format!("{} is not a number", shown(v)),
+                                )
+                            },
                             Ok,
                         ),
                         None => {
@@ -276,7 +311,10 @@ impl Case {
                 )?)),
                 None => c.fail(
                     key,
-                    format!("{v}: expected a law name, a custom table or a number"),
+                    format!(
+                        "{}: expected a law name, a custom table or a number",
+                        shown(v)
+                    ),
                 ),
             },
         }
@@ -510,6 +548,19 @@ impl Case {
             .parent()
             .unwrap_or(Path::new("."))
             .join(&mesh_input.file);
+        if !mesh_path.is_file() {
+            // It said "../../meshes/x.msh: No such file or directory",
+            // naming neither the case, the key nor where it looked.
+            let tried = std::path::absolute(&mesh_path).unwrap_or(mesh_path.clone());
+            return c.fail(
+                "mesh.file",
+                format!(
+                    "{}: no such file (relative to the case file's folder; tried {})",
+                    shown(&format!("{:?}", mesh_input.file)),
+                    tried.display()
+                ),
+            );
+        }
         let mesh = crate::mesh::read(&mesh_path)?;
         if self.boundary.is_empty() {
             return c.fail(
@@ -531,8 +582,8 @@ impl Case {
                 return c.fail(
                     &key("group"),
                     format!(
-                        "{:?} is not a surface group of {}; it has: {}",
-                        b.group,
+                        "{} is not a surface group of {}; it has: {}",
+                        shown(&format!("{:?}", b.group)),
                         mesh_path.display(),
                         mesh.group_names(2).join(", ")
                     ),
@@ -543,7 +594,7 @@ impl Case {
                 match &b.value {
                     None => default.map_or_else(|| c.fail(&key("value"), "missing"), Ok),
                     Some(v) => number(v).map_or_else(
-                        || c.fail(&key("value"), format!("{v} is not a number")),
+                        || c.fail(&key("value"), format!("{} is not a number", shown(v))),
                         |x| c.check(&key("value"), x, true, "finite"),
                     ),
                 }
@@ -566,13 +617,14 @@ impl Case {
                         return c.fail(
                             &key("curve"),
                             format!(
-                            "{name:?} is not defined; define it as [curves.{name}] (there are: {})",
-                            if curve_names.is_empty() {
-                                "none".to_string()
-                            } else {
-                                curve_names.join(", ")
-                            }
-                        ),
+                                "{} is not defined; define it as [curves.NAME] (there are: {})",
+                                shown(&format!("{name:?}")),
+                                if curve_names.is_empty() {
+                                    "none".to_string()
+                                } else {
+                                    curve_names.join(", ")
+                                }
+                            ),
                         )
                     }
                 },
@@ -596,7 +648,11 @@ impl Case {
                     forbid("value", b.value.is_some())?;
                     forbid("curve", b.curve.is_some())?;
                     match plane_normal(&mesh, group).map_err(|m| {
-                        case_error(path, key("group"), format!("{:?}: {m}", b.group))
+                        case_error(
+                            path,
+                            key("group"),
+                            format!("{}: {m}", shown(&format!("{:?}", b.group))),
+                        )
                     })? {
                         // Normal to x, y or z: fix that component (exact).
                         n if (0..3).any(|k| n[k].abs() > 1.0 - 1e-9) => {
@@ -656,7 +712,11 @@ impl Case {
                         }
                         Some(v) => {
                             [scalar(None).map_err(|_| {
-                                case_error(path, key("value"), format!("{v} is not a number"))
+                                case_error(
+                                    path,
+                                    key("value"),
+                                    format!("{} is not a number", shown(v)),
+                                )
                             })?; 3]
                         }
                     };
