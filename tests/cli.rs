@@ -282,3 +282,32 @@ fn a_repeated_sweep_entry_runs_once() {
         assert_eq!(table.lines().count(), 3, "header and two runs:\n{table}");
     }
 }
+
+#[test]
+fn an_out_that_is_a_file_is_named_and_t_end_is_reached() {
+    let dir = scratch_dir("out-file");
+    let file = dir.join("not-a-folder");
+    std::fs::write(&file, "x").unwrap();
+    let o = biphasic(&[
+        "run",
+        "cases/paper/confined_1d.toml",
+        "--out",
+        file.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(4));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("exists and is not a folder"));
+    // An output time within round-off of t_end ended the run 1.4e-14 s early.
+    let out = dir.join("run");
+    let o = biphasic(&[
+        "run",
+        "cases/paper/confined_1d.toml",
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "output.times=[99.99999999999999]",
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(summary.contains("\"t_reached\": 100.0"), "{summary}");
+}

@@ -5,7 +5,24 @@ use crate::confined1d::{HistoryRow, Profile, Run};
 use crate::error::{Error, Result};
 use std::path::Path;
 
-/// Write `contents` to `path` atomically (temp file in the same folder, then rename).
+/// Create the output folder `out`, or accept it if it is one. A file of
+/// that name is an error that says so (it was "File exists (os error 17)").
+pub fn output_folder(out: &Path) -> Result<()> {
+    if out.exists() && !out.is_dir() {
+        return Err(Error::io(
+            out,
+            std::io::Error::new(
+                std::io::ErrorKind::AlreadyExists,
+                "exists and is not a folder: give --out a folder path",
+            ),
+        ));
+    }
+    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))
+}
+
+/// Write `contents` to `path` atomically (temp file in the same folder, then
+/// rename). On failure the temp file is removed: a full disk left a
+/// truncated `.history.csv.tmpPID` behind.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
     let dir = path
         .parent()
@@ -16,8 +33,14 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    std::fs::write(&tmp, contents).map_err(|e| Error::io(&tmp, e))?;
+    // Unique per process and per call: threads of one sweep share the PID.
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let tmp = dir.join(format!(".{name}.tmp{}-{call}", std::process::id()));
+    if let Err(e) = std::fs::write(&tmp, contents) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(Error::io(path, e));
+    }
     std::fs::rename(&tmp, path).map_err(|e| {
         let _ = std::fs::remove_file(&tmp);
         Error::io(path, e)

@@ -13,6 +13,12 @@ pub fn stop_times(breakpoints: &[f64], outputs: &[f64], t_end: f64) -> Vec<f64> 
     stops.push(t_end);
     stops.sort_by(f64::total_cmp);
     stops.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * t_end);
+    // A time within round-off of t_end merges with it, and the run ends
+    // at t_end itself: output.times = [99.99999999999999] ended the run
+    // 1.4e-14 s early, with t_reached ≠ t_end.
+    if let Some(last) = stops.last_mut() {
+        *last = t_end;
+    }
     stops
 }
 
@@ -68,6 +74,7 @@ mod tests {
         assert_eq!(step_toward(0.0, 10.0, 6.0), (5.0, false));
         assert_eq!(step_toward(0.0, 10.0, 2.0), (2.0, false));
         assert!(is_output(&[10.0], 10.0 + 1e-14, 100.0));
+        assert_eq!(stop_times(&[], &[99.99999999999999], 100.0), vec![100.0]);
         assert_eq!(time_means(true, 5.0, 3.0, 2.0), (1.0, None));
         assert_eq!(time_means(false, 4.0, 2.0, 8.0), (0.5, Some(2.0)));
     }
