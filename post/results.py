@@ -9,6 +9,21 @@ import xml.etree.ElementTree as ET
 import numpy as np
 
 
+def run_main(main) -> int:
+    """Run a script's `main`, turning a missing or malformed input into one
+    line on stderr and exit code 1 (a traceback tells a user nothing)."""
+    import sys
+
+    try:
+        return main()
+    except OSError as e:
+        name = f"{e.filename}: " if e.filename else ""
+        print(f"error: {name}{e.strerror or e}", file=sys.stderr)
+    except (ValueError, KeyError, ET.ParseError) as e:
+        print(f"error: {e}", file=sys.stderr)
+    return 1
+
+
 def read_csv(path: pathlib.Path) -> dict[str, np.ndarray]:
     """A CSV file as columns of floats (empty cells become NaN; text columns stay text)."""
     with open(path, newline="") as f:

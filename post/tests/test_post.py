@@ -89,3 +89,18 @@ def test_every_vtu_reads_in_meshio_and_pyvista(runs_1d_3d):
             edge = np.linalg.norm(p[cells[:, a]] - p[cells[:, b]], axis=1)
             off = np.linalg.norm(p[cells[:, local]] - mid, axis=1) / edge
             assert off.max() < 0.1, f"VTK node {local} is not on edge {a}-{b}"
+
+
+@pytest.mark.parametrize("script, args", [
+    ("figures.py", ["--sweep", "no/such/sweep", "-o", "out"]),
+    ("compare_1d_3d.py", ["--3d", "no/such/3d", "--1d", "no/such/1d", "-o", "out"]),
+    ("render.py", ["no/such/result.pvd", "-o", "x.png"]),
+])
+def test_missing_input_is_one_line(script, args, tmp_path):
+    import subprocess
+
+    here = pathlib.Path(__file__).resolve().parents[1]
+    p = subprocess.run([sys.executable, str(here / script), *args], cwd=tmp_path, capture_output=True, text=True)
+    assert p.returncode == 1, p.stderr
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: ") and "no/such" in lines[0], p.stderr
