@@ -174,8 +174,7 @@ fn run_case(
     report: &mut Reporter,
 ) -> Result<()> {
     let loaded = case::load(path, set)?;
-    crate::io::output_folder(out)?;
-    crate::io::output_folder(out)?;
+    let _claim = crate::io::claim_output(out)?;
     if loaded.case.model.kind == case::ModelKind::ThreeD {
         let run = crate::run3d::run(&loaded, out, report)?;
         return run.failure.map_or(Ok(()), Err);
@@ -299,7 +298,7 @@ fn sweep(
             Ok((law.clone(), k.unwrap_or(k0), c, s))
         })
         .collect::<Result<_>>()?;
-    crate::io::output_folder(out)?;
+    let _claim = crate::io::claim_output(out)?;
     report.start_bar(
         prepared.len() as u64,
         "{elapsed_precise} [{bar:30}] {pos}/{len} runs",

@@ -1,0 +1,134 @@
+//! A run owns its output folder while it writes there.
+//!
+//! DESIGN: a lock file `.biphasic.lock` holding the writer's PID is created
+//! with `create_new`, so two runs cannot both take it; a second run into a
+//! busy folder stops with exit 4. A lock left by a process that no longer
+//! exists (killed) is taken over. Then the files an earlier run wrote there
+//! (and only those: the names biphasic writes) are removed, so a rerun with
+//! fewer output times or another law cannot leave stale results beside the
+//! new ones. The lock goes when the claim is dropped.
+
+use crate::error::{Error, Result};
+use std::path::{Path, PathBuf};
+
+pub const LOCK: &str = ".biphasic.lock";
+
+/// The claim on an output folder; dropping it releases the folder.
+#[derive(Debug)]
+pub struct OutputClaim {
+    lock: PathBuf,
+}
+
+impl Drop for OutputClaim {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.lock);
+    }
+}
+
+fn busy(out: &Path, pid: i64) -> Error {
+    Error::io(
+        out,
+        std::io::Error::new(
+            std::io::ErrorKind::WouldBlock,
+            format!(
+                "busy: another biphasic run (pid {pid}) is writing to this folder; \
+                 wait for it, or give another --out"
+            ),
+        ),
+    )
+}
+
+/// Whether a process with this PID exists (signal 0 checks, sends nothing).
+fn alive(pid: i64) -> bool {
+    if pid <= 0 || pid > i32::MAX as i64 {
+        return false;
+    }
+    // SAFETY: kill with signal 0 only checks for the process.
+    let r = unsafe { libc::kill(pid as libc::pid_t, 0) };
+    r == 0 || std::io::Error::last_os_error().raw_os_error() == Some(libc::EPERM)
+}
+
+/// Whether `name` is a file a biphasic run writes into its folder.
+fn ours(name: &str) -> bool {
+    matches!(
+        name,
+        "history.csv" | "profiles.csv" | "summary.json" | "run.log" | "result.pvd" | "sweep.csv"
+    ) || (name.starts_with("result_") && name.ends_with(".vtu"))
+        || (name.starts_with('.') && name.contains(".tmp"))
+}
+
+/// Create (or accept) `out`, take its lock, and clear an earlier run's files.
+pub fn claim_output(out: &Path) -> Result<OutputClaim> {
+    super::output_folder(out)?;
+    let lock = out.join(LOCK);
+    let me = std::process::id();
+    for _ in 0..2 {
+        match std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&lock)
+        {
+            Ok(mut f) => {
+                use std::io::Write;
+                f.write_all(me.to_string().as_bytes())
+                    .map_err(|e| Error::io(&lock, e))?;
+                let claim = OutputClaim { lock };
+                clear_earlier_run(out)?;
+                return Ok(claim);
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                let pid: i64 = std::fs::read_to_string(&lock)
+                    .ok()
+                    .and_then(|s| s.trim().parse().ok())
+                    .unwrap_or(0);
+                if alive(pid) {
+                    return Err(busy(out, pid));
+                }
+                // Stale: its writer is gone. Remove it and try once more
+                // (create_new still decides between two runs racing here).
+                let _ = std::fs::remove_file(&lock);
+            }
+            Err(e) => return Err(Error::io(&lock, e)),
+        }
+    }
+    Err(busy(out, 0))
+}
+
+fn clear_earlier_run(out: &Path) -> Result<()> {
+    let entries = std::fs::read_dir(out).map_err(|e| Error::io(out, e))?;
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let path = entry.path();
+        if path.is_file() && ours(&name) {
+            std::fs::remove_file(&path).map_err(|e| Error::io(&path, e))?;
+        } else if name == "runs" && path.is_dir() {
+            // A sweep's per-run folders hold only files of ours.
+            for run in std::fs::read_dir(&path)
+                .map_err(|e| Error::io(&path, e))?
+                .flatten()
+            {
+                if run.path().is_dir() {
+                    clear_earlier_run(&run.path())?;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_of_ours() {
+        assert!(ours("result_0003.vtu") && ours("summary.json") && ours(".history.csv.tmp123-4"));
+        assert!(!ours("notes.txt") && !ours("result.vtu.bak") && !ours(LOCK));
+    }
+
+    #[test]
+    fn own_pid_is_alive_and_nonsense_is_not() {
+        assert!(alive(std::process::id() as i64));
+        assert!(!alive(0) && !alive(-5) && !alive(1 << 40));
+    }
+}
