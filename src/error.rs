@@ -59,6 +59,11 @@ pub enum Error {
         dt_min: f64,
         reason: String,
     },
+    /// SIGINT or SIGTERM stopped the run between two steps.
+    #[error(
+        "interrupted by signal {signal} at t = {t:.6e} s; the files hold every step up to then"
+    )]
+    Interrupted { signal: i32, t: f64 },
     #[error("bench run {run} failed: {reason}")]
     BenchRun { run: String, reason: String },
 }
@@ -71,6 +76,7 @@ impl Error {
             Error::Compaction { .. } | Error::NoConvergence { .. } | Error::BenchRun { .. } => 1,
             Error::Case { .. } | Error::Argument { .. } | Error::Mesh { .. } => 3,
             Error::Usage { .. } => 2,
+            Error::Interrupted { signal, .. } => 128 + signal,
             Error::LinearSolve(_) => 1,
             Error::Io { .. } => 4,
         }

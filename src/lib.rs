@@ -23,6 +23,7 @@ pub mod mesh;
 pub mod physics;
 pub mod report;
 pub mod run3d;
+pub mod signals;
 pub mod solver;
 
 pub use error::{Error, Result};

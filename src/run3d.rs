@@ -18,12 +18,11 @@ pub fn peak_memory_mib() -> Option<f64> {
     Some(kb / 1024.0)
 }
 
-fn history_csv(run: &Run3d) -> String {
-    let rows = &run.history;
+fn history_csv(rows: &[Row3d], labels: &[(String, [bool; 3])]) -> String {
     let mut s = String::from(io::HISTORY_HEADER);
     s.push_str(",dt,newton_iterations");
     let axes = ["x", "y", "z"];
-    for (name, comps) in &run.reaction_labels {
+    for (name, comps) in labels {
         for i in 0..3 {
             if comps[i] {
                 let _ = write!(s, ",reaction_{name}_{}", axes[i]);
@@ -54,7 +53,7 @@ fn history_csv(run: &Run3d) -> String {
         line.push(h.mean_beta.map_or(String::new(), num));
         line.push(num(r.dt));
         line.push(r.newton.to_string());
-        for (g, (_, comps)) in run.reaction_labels.iter().enumerate() {
+        for (g, (_, comps)) in labels.iter().enumerate() {
             for i in 0..3 {
                 if comps[i] {
                     line.push(num(r.reactions[g][i]));
@@ -153,6 +152,29 @@ pub fn run(loaded: &LoadedCase, out: &Path, report: &mut Reporter) -> Result<Run
         pb.matrix.nnz()
     ));
     std::fs::create_dir_all(out).map_err(|e| crate::error::Error::io(out, e))?;
+    // DESIGN: the folder is never without a valid summary and history: a
+    // "running" summary first, then the history rewritten (atomically) at
+    // every accepted step, so SIGKILL loses at most the step under way.
+    // SIGINT/SIGTERM end the run between steps, as "interrupted".
+    let _signals = crate::signals::Guard::install();
+    io::write_atomic(
+        &out.join("summary.json"),
+        serde_json::to_string_pretty(&serde_json::json!({
+            "status": "running",
+            "t_end": pb.setup.controls.t_end,
+            "t_reached": 0.0,
+            "case": &loaded.case,
+        }))
+        .expect("json")
+        .as_bytes(),
+    )?;
+    let labels: Vec<(String, [bool; 3])> = crate::physics::postprocess::Probes::new(&pb)
+        .reaction_groups
+        .iter()
+        .map(|(name, _, comps)| (name.clone(), *comps))
+        .collect();
+    let mut rows: Vec<Row3d> = Vec::new();
+    let mut stream_error: Option<crate::error::Error> = None;
     let mut entries: Vec<(f64, String)> = Vec::new();
     let out_dir = out.to_path_buf();
     let mut index = 0usize;
@@ -177,6 +199,15 @@ pub fn run(loaded: &LoadedCase, out: &Path, report: &mut Reporter) -> Result<Run
         Ok(())
     };
     let mut on_step = |row: Option<&Row3d>, stats: &stepping::Stats3d| {
+        if let Some(row) = row {
+            rows.push(row.clone());
+            if stream_error.is_none() {
+                let csv = history_csv(&rows, &labels);
+                if let Err(e) = io::write_atomic(&out_dir.join("history.csv"), csv.as_bytes()) {
+                    stream_error = Some(e);
+                }
+            }
+        }
         let mut r = report_cell.borrow_mut();
         match row {
             Some(row) => {
@@ -198,13 +229,26 @@ pub fn run(loaded: &LoadedCase, out: &Path, report: &mut Reporter) -> Result<Run
             )),
         }
     };
-    let run = stepping::run(&mut pb, &mut hook, &mut on_step);
+    let mut run = stepping::run(&mut pb, &mut hook, &mut on_step);
     drop(hook);
+    drop(on_step);
     report.finish_bar();
-    io::write_atomic(&out.join("history.csv"), history_csv(&run).as_bytes())?;
+    // The first I/O error is the one reported (a later one masked it).
+    if let Some(e) = stream_error {
+        run.failure.get_or_insert(e);
+    }
+    io::write_atomic(
+        &out.join("history.csv"),
+        history_csv(&run.history, &run.reaction_labels).as_bytes(),
+    )?;
     let last = run.history.last().map(|r| r.row.clone());
+    let status = match &run.failure {
+        None => "completed",
+        Some(crate::error::Error::Interrupted { .. }) => "interrupted",
+        Some(_) => "failed",
+    };
     let summary = serde_json::json!({
-        "status": if run.failure.is_none() { "completed" } else { "failed" },
+        "status": status,
         "error": run.failure.as_ref().map(|e| e.to_string()),
         "t_end": t_end,
         "t_reached": last.as_ref().map_or(0.0, |r| r.t),

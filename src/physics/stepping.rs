@@ -71,8 +71,8 @@ pub struct Run3d {
     pub reaction_labels: Vec<(String, [bool; 3])>,
 }
 
-/// Called after every accepted step with the new row, and after every
-/// rejection with `None`.
+/// Called with the t = 0 row, after every accepted step with the new row,
+/// and after every rejection with `None`.
 pub type StepHook<'a> = dyn FnMut(Option<&Row3d>, &Stats3d) + 'a;
 
 /// Called at every output time with (problem, t, state, fields).
@@ -186,6 +186,7 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook, on_step: &mut StepHook) ->
         dt: 0.0,
         newton: 0,
     });
+    on_step(history.last(), &stats);
     if is_output(0.0) {
         if let Err(e) = hook(pb, 0.0, &x, &f0) {
             failure = Some(e);
@@ -199,6 +200,10 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook, on_step: &mut StepHook) ->
     let mut rejected_in_a_row = 0usize;
     for &stop in &stops {
         while t < stop && failure.is_none() {
+            if let Some(signal) = crate::signals::requested() {
+                failure = Some(Error::Interrupted { signal, t });
+                break;
+            }
             let (hs, hit) = step_toward(t, stop, h);
             let t_new = if hit { stop } else { t + hs };
             let (x_n, x_nm1) = (
