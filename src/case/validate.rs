@@ -617,8 +617,9 @@ impl Case {
                         return c.fail(
                             &key("curve"),
                             format!(
-                                "{} is not defined; define it as [curves.NAME] (there are: {})",
+                                "{} is not defined; define it as [curves.{}] (there are: {})",
                                 shown(&format!("{name:?}")),
+                                shown(name),
                                 if curve_names.is_empty() {
                                     "none".to_string()
                                 } else {
