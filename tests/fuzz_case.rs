@@ -5,21 +5,8 @@
 
 mod common;
 use biphasic::case::parse_case;
-use common::{CYLINDER_CASE, PAPER_CASE};
+use common::{Rng, CYLINDER_CASE, PAPER_CASE};
 use std::path::Path;
-
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
-}
 
 const VALUES: [&str; 16] = [
     "nan",

@@ -5,25 +5,13 @@
 //! hand. Any panic fails the test; so would a hang, since every loop in the
 //! readers is bounded by the input.
 
+mod common;
 use biphasic::mesh::{parse, Mesh};
+use common::Rng;
 use std::fmt::Write as _;
 use std::path::Path;
 
 const COARSE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/meshes/cylinder_coarse.msh");
-
-/// xorshift64*: deterministic, so a failure names a reproducible input.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
-}
 
 /// The mesh as MSH 2.2 ASCII (10-node tets and 6-node triangles in gmsh's
 /// node order, physical tags and names).

@@ -156,3 +156,19 @@ pub fn run_cli(args: &[&str]) -> (Option<i32>, String, f64) {
         clock.elapsed().as_secs_f64(),
     )
 }
+
+/// A seeded xorshift64* generator for the fuzz tests: deterministic, so a
+/// failure names a reproducible input.
+pub struct Rng(pub u64);
+impl Rng {
+    pub fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+    }
+    /// Uniform in 0..n (0 when n is 0).
+    pub fn below(&mut self, n: usize) -> usize {
+        (self.next() % n.max(1) as u64) as usize
+    }
+}
