@@ -40,7 +40,8 @@ fn every_history_column_is_right_at_defaults() {
             let e = history_errors(&d.history, &r.history, &TIMES);
             let (column, worst) = e.worst_relative();
             println!("{flow} k0R = {k0r}: {e:?}");
-            // Measured: 2.8e-4 (Darcy) and 1.7e-4 (Tek) at k0R = 1e-13; a
+            // Measured: worst 3.6e-3 (psc_bottom at 1 s, Darcy, 1e-14), the
+            // outflow ≤ 6.2e-4, u_top ≤ 1.3e-4; a
             // wrong outflow (the old difference quotient over the last step)
             // was 26% off at 100 s.
             assert!(worst < 5e-3, "{flow} {k0r}: {column} off by {worst:.2e}");
