@@ -40,7 +40,7 @@ fn every_history_column_is_right_at_defaults() {
             let e = history_errors(&d.history, &r.history, &TIMES);
             let (column, worst) = e.worst_relative();
             println!("{flow} k0R = {k0r}: {e:?}");
-            // Measured: worst 3.6e-3 (psc_bottom at 1 s, Darcy, 1e-14), the
+            // Measured: worst 3.6e-3 (psc_bottom at 70 s, Darcy, 1e-14), the
             // outflow ≤ 6.2e-4, u_top ≤ 1.3e-4; a
             // wrong outflow (the old difference quotient over the last step)
             // was 26% off at 100 s.
