@@ -180,8 +180,16 @@ fn run_case(
         return run.failure.map_or(Ok(()), Err);
     }
     let setup = setup_of(&loaded)?;
-    let run = confined1d::run(&setup);
-    finish(&setup, &run, out, &loaded.case)?;
+    let _signals = crate::signals::Guard::install();
+    io::write_running_summary(out, setup.t_end, &loaded.case)?;
+    let mut stream = io::HistoryStream::create(out);
+    let run = confined1d::run_observed(&setup, &mut |row| stream.push(row));
+    let written = finish(&setup, &run, out, &loaded.case);
+    // The first I/O error is the one reported (a later one masked it).
+    if let Some(e) = stream.error.take() {
+        return Err(e);
+    }
+    written?;
     let f = Figures::of(&run);
     report.line(format!(
         "{}: {} steps ({} rejected), {} Newton iterations, {:.1} ms",

@@ -46,5 +46,7 @@ impl Drop for Guard {
             libc::signal(libc::SIGINT, libc::SIG_DFL);
             libc::signal(libc::SIGTERM, libc::SIG_DFL);
         }
+        // The run that saw it has recorded it; the next starts clean.
+        SIGNAL.store(0, Ordering::SeqCst);
     }
 }

@@ -1,4 +1,4 @@
-//! A 3D run stopped by a signal keeps every accepted step (issue 8,
+//! A run (3D, and 1D below) stopped by a signal keeps every accepted step (issue 8,
 //! item 3, in part). SIGTERM (and SIGINT) end it between steps with exit
 //! 143 (130), `status = "interrupted"` and `t_reached` in summary.json, and
 //! the history up to there; after SIGKILL the summary says "running" and
@@ -10,16 +10,23 @@ use common::scratch_dir;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-fn start(out: &std::path::Path) -> Child {
+/// The 3D cylinder, or (`one_d`) the 1D column on 30,001 nodes: both take
+/// seconds, long enough to be stopped mid-run.
+fn start_run(out: &std::path::Path, one_d: bool) -> Child {
+    let (case, set) = if one_d {
+        ("cases/paper/confined_1d.toml", "discretisation.nodes=30001")
+    } else {
+        ("cases/paper/cylinder_confined.toml", "time.rtol=1e-5")
+    };
     Command::new(env!("CARGO_BIN_EXE_biphasic"))
         .args([
             "run",
-            "cases/paper/cylinder_confined.toml",
+            case,
             "--out",
             out.to_str().unwrap(),
             "-q",
             "--set",
-            "time.rtol=1e-5",
+            set,
         ])
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .stdout(Stdio::null())
@@ -61,6 +68,33 @@ fn whole_history(out: &std::path::Path) -> Vec<Vec<f64>> {
 fn kill(child: &Child, signal: libc::c_int) {
     // SAFETY: signalling our own child process.
     assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, signal) }, 0);
+}
+
+fn start(out: &std::path::Path) -> Child {
+    start_run(out, false)
+}
+
+#[test]
+fn sigterm_ends_a_1d_run_as_interrupted_too() {
+    let out = scratch_dir("sigterm-1d");
+    let mut child = start_run(&out, true);
+    wait_for_rows(&out, 4);
+    kill(&child, libc::SIGTERM);
+    assert_eq!(child.wait().unwrap().code(), Some(143));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["status"], "interrupted");
+    assert!(whole_history(&out).len() >= 4);
+    // SIGKILL: the summary says running and the streamed history is whole.
+    let out = scratch_dir("sigkill-1d");
+    let mut child = start_run(&out, true);
+    wait_for_rows(&out, 4);
+    kill(&child, libc::SIGKILL);
+    child.wait().unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["status"], "running");
+    assert!(whole_history(&out).len() >= 4);
 }
 
 #[test]

@@ -102,12 +102,23 @@ fn to_error(t: f64, step: usize, h: f64, h_min: f64, failure: StepFailure) -> Er
             dt_min: h_min,
             reason,
         },
+        StepFailure::Stopped => Error::Interrupted {
+            signal: crate::signals::requested().unwrap_or(0),
+            t,
+        },
     }
 }
 
 /// Run the column. Never panics on a failed solve: the rows computed so far
 /// are returned with the failure.
 pub fn run(setup: &Setup) -> Run {
+    run_observed(setup, &mut |_| {})
+}
+
+/// [`run`], handing every history row to `on_row` as it is made (the CLI
+/// streams them to history.csv), and stopping between steps when a signal
+/// asked for it (see [`crate::signals`]).
+pub fn run_observed(setup: &Setup, on_row: &mut dyn FnMut(&HistoryRow)) -> Run {
     let clock = std::time::Instant::now();
     let z = graded_nodes(setup.length, setup.nodes, setup.grading);
     let model = ColumnModel::new(setup.mixture.clone(), setup.load.clone(), setup.scheme, z);
@@ -138,13 +149,14 @@ pub fn run(setup: &Setup) -> Run {
         Ok(s0) => {
             let mut last_means = (s0.mean_f, s0.mean_beta.unwrap_or(0.0));
             history.push(HistoryRow::from(&s0));
+            on_row(&history[0]);
             if is_output(0.0) {
                 profiles.push(s0);
             }
             let mut ode = ColumnOde::new(&model);
             integrate(&mut ode, 0.0, &y0, &stops, &options, &mut stats, |step| {
                 if observe_error.is_some() {
-                    return;
+                    return false;
                 }
                 // DESIGN: ∫ mean dt over the step by the trapezoid rule on
                 // the end states. The method's own third-order weights need
@@ -161,16 +173,18 @@ pub fn run(setup: &Setup) -> Run {
                         integral_beta += 0.5 * step.h * (last_means.1 + means.1);
                         last_means = means;
                         history.push(HistoryRow::from(&s));
+                        on_row(history.last().expect("just pushed"));
                         if step.at_stop && is_output(s.t) {
                             profiles.push(s);
                         }
                     }
                     Err(e) => {
                         observe_error = Some(e);
-                        return;
+                        return false;
                     }
                 }
                 t_reached = step.t_start + step.h;
+                crate::signals::requested().is_none()
             })
             .map(|_| ())
         }

@@ -161,6 +161,64 @@ fn push_row(s: &mut String, cols: &[f64], last: Option<f64>) {
     s.push('\n');
 }
 
+/// history.csv as a run goes: the header, then one line per accepted step,
+/// each written by one `write` call, so that a killed run leaves a file
+/// whose every line is whole. The run's end replaces it atomically with the
+/// complete file. The first write error is kept and reported by the run.
+pub struct HistoryStream {
+    file: Option<std::fs::File>,
+    path: std::path::PathBuf,
+    pub error: Option<Error>,
+}
+
+impl HistoryStream {
+    pub fn create(dir: &Path) -> Self {
+        let path = dir.join("history.csv");
+        let mut stream = HistoryStream {
+            file: None,
+            path: path.clone(),
+            error: None,
+        };
+        match std::fs::File::create(&path) {
+            Ok(f) => {
+                stream.file = Some(f);
+                stream.write(format!("{HISTORY_HEADER}\n"));
+            }
+            Err(e) => stream.error = Some(Error::io(&path, e)),
+        }
+        stream
+    }
+
+    fn write(&mut self, line: String) {
+        use std::io::Write;
+        if let Some(f) = &mut self.file {
+            if let Err(e) = f.write_all(line.as_bytes()) {
+                self.error = Some(Error::io(&self.path, e));
+                self.file = None;
+            }
+        }
+    }
+
+    pub fn push(&mut self, r: &HistoryRow) {
+        let mut line = String::new();
+        push_row(&mut line, &history_cols(r), r.mean_beta);
+        self.write(line);
+    }
+}
+
+fn history_cols(r: &HistoryRow) -> [f64; 8] {
+    [
+        r.t,
+        r.load,
+        r.top_displacement,
+        r.top_outflow,
+        r.psc_bottom,
+        r.j_bottom,
+        r.p_bottom,
+        r.mean_f,
+    ]
+}
+
 pub const HISTORY_HEADER: &str =
     "t,load,top_displacement,top_outflow,psc_bottom,j_bottom,p_bottom,mean_f,mean_beta";
 
@@ -168,17 +226,7 @@ pub fn history_csv(rows: &[HistoryRow]) -> String {
     let mut s = String::from(HISTORY_HEADER);
     s.push('\n');
     for r in rows {
-        let cols = [
-            r.t,
-            r.load,
-            r.top_displacement,
-            r.top_outflow,
-            r.psc_bottom,
-            r.j_bottom,
-            r.p_bottom,
-            r.mean_f,
-        ];
-        push_row(&mut s, &cols, r.mean_beta);
+        push_row(&mut s, &history_cols(r), r.mean_beta);
     }
     s
 }
@@ -255,6 +303,23 @@ pub struct Summary<'a, C: serde::Serialize> {
     pub case: &'a C,
 }
 
+/// summary.json of a run that has just started: `status = "running"`, so a
+/// folder whose run was killed says so.
+pub fn write_running_summary<C: serde::Serialize>(dir: &Path, t_end: f64, case: &C) -> Result<()> {
+    let json = serde_json::json!({
+        "status": "running",
+        "t_end": t_end,
+        "t_reached": 0.0,
+        "case": case,
+    });
+    write_atomic(
+        &dir.join("summary.json"),
+        serde_json::to_string_pretty(&json)
+            .expect("summary serializes")
+            .as_bytes(),
+    )
+}
+
 /// Write history.csv, profiles.csv and summary.json into `dir`.
 pub fn write_run<C: serde::Serialize>(
     dir: &Path,
@@ -273,10 +338,10 @@ pub fn write_run<C: serde::Serialize>(
         profiles_csv(&run.profiles, z).as_bytes(),
     )?;
     let summary = Summary {
-        status: if run.failure.is_none() {
-            "completed"
-        } else {
-            "failed"
+        status: match &run.failure {
+            None => "completed",
+            Some(Error::Interrupted { .. }) => "interrupted",
+            Some(_) => "failed",
         },
         error: run.failure.as_ref().map(|e| e.to_string()),
         t_end,

@@ -49,6 +49,8 @@ pub enum StepFailure {
     /// Anything else: a singular Newton matrix, a non-finite value,
     /// a Newton iteration that did not converge.
     Numerical(String),
+    /// The observer asked to stop (a signal); not retried.
+    Stopped,
 }
 
 impl std::fmt::Display for StepFailure {
@@ -65,6 +67,7 @@ impl std::fmt::Display for StepFailure {
                 )
             }
             StepFailure::Numerical(s) => f.write_str(s),
+            StepFailure::Stopped => f.write_str("stopped on request"),
         }
     }
 }
@@ -204,7 +207,7 @@ pub fn integrate<P: StiffProblem>(
     stops: &[f64],
     options: &Options,
     stats: &mut Stats,
-    mut observe: impl FnMut(&StepView),
+    mut observe: impl FnMut(&StepView) -> bool,
 ) -> Result<Vec<f64>, (f64, f64, StepFailure)> {
     let (c, a, b, bhat) = tableau();
     let n = problem.dim();
@@ -257,7 +260,7 @@ pub fn integrate<P: StiffProblem>(
                         stats.steps += 1;
                         problem.accept();
                         let t_new = if hit { stop } else { t + h_step };
-                        observe(&StepView {
+                        let go_on = observe(&StepView {
                             t_start: t,
                             h: h_step,
                             stages: &ws.stages,
@@ -266,6 +269,9 @@ pub fn integrate<P: StiffProblem>(
                             at_stop: hit,
                         });
                         t = t_new;
+                        if !go_on {
+                            return Err((t, h_step, StepFailure::Stopped));
+                        }
                         let mut past = ws.previous.take().unwrap_or_else(|| Past {
                             y: y.clone(),
                             f: y.clone(),
@@ -576,7 +582,7 @@ mod tests {
                 max_newton: 8,
             };
             let mut st = Stats::default();
-            let y = integrate(&mut p, 0.0, &[2.0], &[1.0, 3.0], &o, &mut st, |_| {}).unwrap();
+            let y = integrate(&mut p, 0.0, &[2.0], &[1.0, 3.0], &o, &mut st, |_| true).unwrap();
             errors.push((y[0] - 3.0f64.cos()).abs());
             assert!(
                 st.steps < 2000,
