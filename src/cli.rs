@@ -307,6 +307,9 @@ fn sweep(
         })
         .collect::<Result<_>>()?;
     let _claim = crate::io::claim_output(out)?;
+    // SIGINT/SIGTERM stop every run between steps; each still writes its
+    // files (status "interrupted"), and the sweep exits 130/143.
+    let _signals = crate::signals::Guard::install();
     report.start_bar(
         prepared.len() as u64,
         "{elapsed_precise} [{bar:30}] {pos}/{len} runs",

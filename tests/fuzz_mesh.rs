@@ -236,3 +236,41 @@ fn nan_coordinate_in_msh41_is_an_error() {
         .expect("accepted a NaN");
     assert!(e.to_string().contains("not a finite number"), "{e}");
 }
+
+#[test]
+fn mutated_binary_msh41_never_panics() {
+    // The medium cylinder is shipped as binary MSH 4.1: flip, drop or
+    // insert bytes anywhere in it.
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/meshes/cylinder_medium.msh");
+    let bytes = std::fs::read(path).unwrap();
+    assert!(parse(&bytes, Path::new("medium.msh")).is_ok());
+    let mut rng = Rng(0xB1A5_0000_0000_0001);
+    let mut failures = Vec::new();
+    for k in 0..1000 {
+        let mut m = bytes.clone();
+        for _ in 0..=rng.below(4) {
+            let i = rng.below(m.len());
+            match rng.below(3) {
+                0 => m[i] = rng.next() as u8,
+                1 => {
+                    m.remove(i);
+                }
+                _ => m.insert(i, rng.next() as u8),
+            }
+        }
+        let outcome = std::panic::catch_unwind(|| parse(&m, Path::new("medium.msh")));
+        match outcome {
+            Err(_) => failures.push(format!("mutation {k}: panicked")),
+            Ok(Err(e)) if !e.to_string().contains("medium.msh") => {
+                failures.push(format!("mutation {k}: {e}"))
+            }
+            _ => {}
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "{} failures, first: {:?}",
+        failures.len(),
+        &failures[..failures.len().min(5)]
+    );
+}

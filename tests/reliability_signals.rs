@@ -147,3 +147,37 @@ fn after_sigkill_every_file_is_whole() {
     ]);
     assert_eq!(code, Some(0), "{err}");
 }
+
+#[test]
+fn sigterm_ends_a_sweep_with_every_run_marked() {
+    // Two runs on 200,001 nodes take ~30 s; the signal comes after 1 s.
+    let out = scratch_dir("sigterm-sweep");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_biphasic"))
+        .args([
+            "sweep",
+            "cases/paper/confined_1d.toml",
+            "--beta",
+            "tek,jones",
+            "--k0r",
+            "1e-13",
+            "--out",
+            out.to_str().unwrap(),
+            "-q",
+            "--set",
+            "discretisation.nodes=200001",
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_secs(1));
+    kill(&child, libc::SIGTERM);
+    assert_eq!(child.wait().unwrap().code(), Some(143));
+    for law in ["tek", "jones"] {
+        let s =
+            std::fs::read_to_string(out.join(format!("runs/{law}_k0r1e-13/summary.json"))).unwrap();
+        assert!(s.contains("\"status\": \"interrupted\""), "{law}: {s}");
+    }
+    assert!(out.join("sweep.csv").exists());
+}
