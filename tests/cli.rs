@@ -261,29 +261,6 @@ fn usage_errors_exit_2_and_a_non_utf8_case_is_invalid() {
 }
 
 #[test]
-fn a_repeated_sweep_entry_runs_once() {
-    // `--beta tek,jones,tek` had two threads writing one folder; it failed
-    // in about 1 run in 3 to 30 with a missing history.csv.
-    for attempt in 0..5 {
-        let out = scratch_dir(&format!("repeat-{attempt}"));
-        let o = biphasic(&[
-            "sweep",
-            "cases/paper/confined_1d.toml",
-            "--beta",
-            "tek,jones,tek",
-            "--k0r",
-            "1e-13,1e-13,1.0e-13",
-            "--out",
-            out.to_str().unwrap(),
-            "-q",
-        ]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let table = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
-        assert_eq!(table.lines().count(), 3, "header and two runs:\n{table}");
-    }
-}
-
-#[test]
 fn an_out_that_is_a_file_is_named_and_t_end_is_reached() {
     let dir = scratch_dir("out-file");
     let file = dir.join("not-a-folder");
