@@ -14,6 +14,16 @@ fn biphasic(args: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
+/// The exit code is `code`; stderr is shown when it is not.
+fn assert_exit(o: &std::process::Output, code: i32) {
+    assert_eq!(
+        o.status.code(),
+        Some(code),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
 #[test]
 fn run_writes_the_three_files() {
     let out = scratch_dir("run");
@@ -224,12 +234,7 @@ fn laws_lists_all_ten() {
 fn usage_errors_exit_2_and_a_non_utf8_case_is_invalid() {
     // `--set KEY` without a value is a usage error (it exited 3).
     let o = biphasic(&["check", "cases/paper/confined_1d.toml", "--set", "solid.Hm"]);
-    assert_eq!(
-        o.status.code(),
-        Some(2),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    assert_exit(&o, 2);
     // An empty law list (it ran zero runs and exited 0).
     let out = scratch_dir("empty-sweep");
     let o = biphasic(&[
@@ -240,23 +245,13 @@ fn usage_errors_exit_2_and_a_non_utf8_case_is_invalid() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert_eq!(
-        o.status.code(),
-        Some(2),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    assert_exit(&o, 2);
     assert!(String::from_utf8_lossy(&o.stderr).contains("no law given"));
     // A case file that is not UTF-8 is an invalid case (3), not an I/O error (4).
     let bad = out.join("latin1.toml");
     std::fs::write(&bad, b"[model]\nkind = \"confined-1d\" # \xe9\n").unwrap();
     let o = biphasic(&["check", bad.to_str().unwrap()]);
-    assert_eq!(
-        o.status.code(),
-        Some(3),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    assert_exit(&o, 3);
     assert!(String::from_utf8_lossy(&o.stderr).contains("not UTF-8"));
 }
 

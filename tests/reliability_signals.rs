@@ -65,6 +65,25 @@ fn whole_history(out: &std::path::Path) -> Vec<Vec<f64>> {
         .collect()
 }
 
+/// summary.json of a run folder, parsed (so a half-written one fails).
+fn summary_of(out: &std::path::Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+}
+
+/// Start a run, let it take a few steps, and send it `signal`.
+fn signalled_run(
+    name: &str,
+    one_d: bool,
+    signal: libc::c_int,
+) -> (std::path::PathBuf, Option<i32>) {
+    let out = scratch_dir(name);
+    let mut child = start_run(&out, one_d);
+    wait_for_rows(&out, 4);
+    kill(&child, signal);
+    let code = child.wait().unwrap().code();
+    (out, code)
+}
+
 fn kill(child: &Child, signal: libc::c_int) {
     // SAFETY: signalling our own child process.
     assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, signal) }, 0);
@@ -76,23 +95,14 @@ fn start(out: &std::path::Path) -> Child {
 
 #[test]
 fn sigterm_ends_a_1d_run_as_interrupted_too() {
-    let out = scratch_dir("sigterm-1d");
-    let mut child = start_run(&out, true);
-    wait_for_rows(&out, 4);
-    kill(&child, libc::SIGTERM);
-    assert_eq!(child.wait().unwrap().code(), Some(143));
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let (out, code) = signalled_run("sigterm-1d", true, libc::SIGTERM);
+    assert_eq!(code, Some(143));
+    let summary = summary_of(&out);
     assert_eq!(summary["status"], "interrupted");
     assert!(whole_history(&out).len() >= 4);
     // SIGKILL: the summary says running and the streamed history is whole.
-    let out = scratch_dir("sigkill-1d");
-    let mut child = start_run(&out, true);
-    wait_for_rows(&out, 4);
-    kill(&child, libc::SIGKILL);
-    child.wait().unwrap();
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let (out, _) = signalled_run("sigkill-1d", true, libc::SIGKILL);
+    let summary = summary_of(&out);
     assert_eq!(summary["status"], "running");
     assert!(whole_history(&out).len() >= 4);
 }
@@ -108,8 +118,7 @@ fn sigterm_ends_the_run_as_interrupted() {
     std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut err).unwrap();
     assert_eq!(status.code(), Some(143), "{err}");
     assert!(err.contains("interrupted by signal 15"), "{err}");
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary = summary_of(&out);
     assert_eq!(summary["status"], "interrupted");
     let t_reached = summary["t_reached"].as_f64().unwrap();
     let rows = whole_history(&out);
@@ -127,13 +136,8 @@ fn sigterm_ends_the_run_as_interrupted() {
 
 #[test]
 fn after_sigkill_every_file_is_whole() {
-    let out = scratch_dir("sigkill");
-    let mut child = start(&out);
-    wait_for_rows(&out, 4);
-    kill(&child, libc::SIGKILL);
-    child.wait().unwrap();
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let (out, _) = signalled_run("sigkill", false, libc::SIGKILL);
+    let summary = summary_of(&out);
     assert_eq!(summary["status"], "running");
     let rows = whole_history(&out);
     assert!(rows.len() >= 4, "{} rows", rows.len());

@@ -103,11 +103,8 @@ pub struct Stats {
 pub struct StepView<'a> {
     pub t_start: f64,
     pub h: f64,
-    /// Stage values `Y_i` at times `t_start + c_i h`; the last is the new state.
+    /// Stage values `Y_i`; the last is the new state.
     pub stages: &'a [Vec<f64>],
-    pub c: &'a [f64],
-    /// Quadrature weights of the method: `∫ g(y) dt ≈ h Σ b_i g(Y_i)`, third order.
-    pub b: &'a [f64],
     /// True when the step ended on one of the requested stop times.
     pub at_stop: bool,
 }
@@ -264,8 +261,6 @@ pub fn integrate<P: StiffProblem>(
                             t_start: t,
                             h: h_step,
                             stages: &ws.stages,
-                            c: &c,
-                            b: &b,
                             at_stop: hit,
                         });
                         t = t_new;
