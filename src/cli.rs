@@ -472,7 +472,7 @@ pub fn laws_table() -> String {
 /// any default, so its own error is well below the targets.
 pub const REFERENCE: [(&str, &str); 3] = [
     ("discretisation.nodes", "2401"),
-    ("discretisation.grading", "1000"),
+    ("discretisation.grading", "100"),
     ("time.rtol", "1e-8"),
 ];
 
@@ -552,6 +552,7 @@ fn bench(path: &Path, repeat: usize, set: &[(String, String)]) -> Result<()> {
     );
     let mut worst = confined1d::HistoryErrors::default();
     let mut worst_means: f64 = 0.0;
+    let mut worst_where = (0.0f64, String::new());
     for (((l, k, s), r), rf) in study.iter().zip(&runs).zip(&reference) {
         if let Some(e) = r.failure.as_ref().or(rf.failure.as_ref()) {
             return Err(Error::BenchRun {
@@ -575,6 +576,10 @@ fn bench(path: &Path, repeat: usize, set: &[(String, String)]) -> Result<()> {
             let _ = write!(line, " {err:>8.1e}");
         }
         worst.max_with(&e);
+        let (column, rel, t) = e.worst_relative_at();
+        if rel > worst_where.0 {
+            worst_where = (rel, format!("{column} of {l}, k0R = {k:e}, at t = {t} s"));
+        }
         println!("{line}");
         // The time means over [0, t_end] too (MODEL §7.2).
         let dev_f = (r.mean_f - rf.mean_f).abs() / rf.mean_f;
@@ -589,10 +594,11 @@ fn bench(path: &Path, repeat: usize, set: &[(String, String)]) -> Result<()> {
         best_serial * 1e3,
         best_parallel * 1e3
     );
-    let (column, rel) = worst.worst_relative();
+    let rel = worst.worst_relative().1;
     println!("largest relative error of the time means <f>, <beta>: {worst_means:.1e}");
     println!(
-        "largest error of a history column over the study: {rel:.1e} ({column}), J {:.1e}: {}",
+        "largest error of a history column over the study: {rel:.1e} ({}), J {:.1e}: {}",
+        worst_where.1,
         worst.j_bottom.0,
         if rel <= BENCH_TOLERANCE && worst.j_bottom.0 <= BENCH_J_TOLERANCE {
             "within 0.5% (J within 2e-4)"

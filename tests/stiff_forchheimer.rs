@@ -20,7 +20,8 @@ fn high_conductivity_forchheimer_finishes_in_few_steps() {
             "k0R = {k}: {} steps, {} rejected, {} Newton",
             s.steps, s.rejected_steps, s.newton_iterations
         );
-        // Measured: ≤ 166 steps and ≤ 76 rejections (1e-8).
+        // Measured: ≤ 117 steps and ≤ 27 rejections (1e-8). With one
+        // fresh Newton matrix per stalled stage, 586 steps (305 rejected).
         assert!(s.steps < 600 && s.rejected_steps < 300, "k0R = {k}: {s:?}");
         // Every value is finite, and the outflow bounded by what the ramp
         // can squeeze out (L·|dε/dt| of the drained column is 5e-5 m/s).
@@ -64,11 +65,13 @@ fn quasi_static_outflow_follows_the_loading_rate() {
             .iter()
             .fold((f64::MAX, f64::MIN), |(a, b), &q| (a.min(q), b.max(q)));
         println!("{flow}: outflow during the ramp in [{lo:e}, {hi:e}]");
-        // Measured [3.17e-5, 4.73e-5] (Darcy) against [3.08e-5, 4.76e-5]
-        // with 0.05 s steps: 5% bounds around that.
+        // Measured [3.09e-5, 4.77e-5] (Darcy) and [3.10e-5, 4.76e-5]
+        // (Tek) against [3.08e-5, 4.76e-5] with 0.05 s steps: 5% bounds
+        // around that. Without the outflow's own error test the top cell
+        // of 38 nm gave a +35% spike (Tek, 2.8 s).
         assert!(lo > 2.9e-5 && hi < 5.0e-5, "{flow}: [{lo:e}, {hi:e}]");
         // The outflow decreases during the ramp; a sawtooth is integration
-        // error. Measured: one 3.9% dip-and-recover (Tek), none for Darcy.
+        // error. Measured: none (each step's outflow falls).
         let rises = ramp.windows(2).filter(|w| w[1] > w[0] * 1.05).count();
         assert!(rises == 0, "{flow}: {rises} rises in {ramp:?}");
         // After the ramp it decays to ~0; noise there stays below the
@@ -85,7 +88,7 @@ fn ten_thousand_nodes_without_a_storm_of_rejections() {
         "10001 nodes: {} steps, {} rejected",
         s.steps, s.rejected_steps
     );
-    // Measured 84 steps, 3 rejected (it was 2,836 rejected, bunched at t_ramp).
+    // Measured 81 steps, 6 rejected (it was 2,836 rejected, bunched at t_ramp).
     assert!(s.rejected_steps < 40, "{s:?}");
     // The answer agrees with the default grid to its discretisation error
     // (with the fixed grading of 1000 the 1.4 nm top cell left the outflow

@@ -257,18 +257,20 @@ pub fn default_nodes() -> usize {
     DEFAULT_NODES
 }
 pub const DEFAULT_NODES: usize = 161;
-/// Default grading of the conservative scheme: fine cells at the drained
-/// top, where the consolidation front starts (top cell 88 nm of 2 mm
-/// with 161 nodes). Chosen by `biphasic bench`: at 100, Coles–Hartman at
-/// k0R = 1e-15, whose front at 10 s is a few µm thick, had u_top 9.5% off;
-/// at 1000 it is 0.28% off, and the coarser bottom cells keep every other
-/// column of the study within 5e-3 (at 3000, mean_f of Coles–Hartman at
-/// 1e-13 drifted to 7.5e-3). The outflow reads the state's top-face flux,
-/// so the integrator's error test on the pore pressure (not only on J) is
-/// what makes a fine top cell safe. With more nodes than
-/// [`DEFAULT_NODES`] the default eases off so that the top cell stays at
-/// its 161-node size (see `confined1d::default_grading`).
-pub const DEFAULT_GRADING: f64 = 1000.0;
+/// Default grading of the conservative scheme: the largest cells are 500
+/// times the top one (top cell 38 nm of 2 mm with 161 nodes, cells growing
+/// by at most 10% downward over 66 cells, the lower 1.8 mm uniform at 19 µm;
+/// see `confined1d::graded_nodes`). Chosen by `biphasic bench` at dense
+/// output times (every 0.5 s from 1 s): at 300 the thin front of
+/// Coles–Hartman at k0R = 1e-15 left u_top 1.4% off at 1 s; at 1000 the
+/// outflow at the end of the ramp (a flux over a 20 nm cell) was 0.8% off;
+/// at 500 every column of the study is within 2.4e-3. The plain geometric
+/// grid used before (ratio 1000 spread over every cell) had 88 µm bottom
+/// cells, where strong Forchheimer flow changes f by 40% within a cell.
+/// With more nodes than [`DEFAULT_NODES`] the default eases off so that
+/// the top cell stays at its 161-node size (see
+/// `confined1d::default_grading`).
+pub const DEFAULT_GRADING: f64 = 500.0;
 
 impl Default for Discretisation {
     fn default() -> Self {

@@ -1,8 +1,9 @@
 //! The semi-discrete column: right-hand side, Jacobian and reported values.
 #![allow(non_snake_case)]
 
-use super::run::Scheme;
+use super::run::{HistoryRow, Scheme};
 use crate::load::LoadCurve;
+use crate::material::mixture::K0Point;
 use crate::material::Mixture;
 use crate::solver::tridiagonal::{ShiftedLu, Tridiagonal};
 use crate::solver::{Options, StepFailure, StiffProblem};
@@ -18,9 +19,11 @@ struct Face {
     wl: f64,
     wr: f64,
     inv_d: f64,
-    k0R: f64,
+    k0R: K0Point,
     cl: f64,
     cr: f64,
+    /// quadrature weight (m) of this flux point in `∫ dZ`, for the means
+    weight: f64,
 }
 
 /// Everything about the column that does not change during a run.
@@ -31,14 +34,15 @@ pub struct ColumnModel {
     pub scheme: Scheme,
     /// node coordinates Z_0 = 0 … Z_N = L (m)
     pub z: Vec<f64>,
-    /// trapezoid weights for ∫ dZ
-    weights: Vec<f64>,
-    k0R_node: Vec<f64>,
+    k0R_node: Vec<K0Point>,
     faces: Vec<Face>,
     /// conservative scheme: control volume of the top node
     top_volume: f64,
     /// the last `(t, J_top(t))` (see [`ColumnModel::top_j`])
     top_cache: std::cell::Cell<Option<(f64, f64)>>,
+    /// `(∫f dZ, ∫β dZ)/L` over the flux points of the last right-hand side
+    /// (see [`ColumnModel::history_row`])
+    sweep_means: std::cell::Cell<(f64, f64)>,
 }
 
 /// Quantities reported at one instant (MODEL §7.2), on the N+1 nodes.
@@ -62,19 +66,17 @@ pub struct Snapshot {
     /// u_Z(L) = ζ(L) − L (m)
     pub top_displacement: f64,
     /// Q_Z(L), positive out of the sample (m/s), from the state alone (the
-    /// top half-cell's balance). Ill-conditioned on fine top cells; the run
-    /// reports −d(u_top)/dt instead (see `run`).
+    /// top half-cell's balance, see [`ColumnModel::history_row`]).
     pub top_outflow: f64,
-    pub mean_f: f64,
-    pub mean_beta: Option<f64>,
 }
 
 impl ColumnModel {
     pub fn new(mixture: Mixture, load: LoadCurve, scheme: Scheme, z: Vec<f64>) -> Self {
         let n = z.len() - 1;
         let h: Vec<f64> = z.windows(2).map(|w| w[1] - w[0]).collect();
-        let at = |zz: f64| mixture.conductivity.k0R.at(&Vector3::new(0.0, 0.0, zz));
-        let k0R_node: Vec<f64> = z.iter().map(|&zz| at(zz)).collect();
+        let at =
+            |zz: f64| mixture.k0_point(mixture.conductivity.k0R.at(&Vector3::new(0.0, 0.0, zz)));
+        let k0R_node: Vec<K0Point> = z.iter().map(|&zz| at(zz)).collect();
         let mut weights = vec![0.0; n + 1];
         for e in 0..n {
             weights[e] += 0.5 * h[e];
@@ -94,6 +96,7 @@ impl ColumnModel {
                         k0R: at(0.5 * (z[e] + z[e + 1])),
                         cl: 1.0 / weights[e],
                         cr: 1.0 / weights[e + 1],
+                        weight: h[e],
                     });
                 }
                 top_volume = weights[n];
@@ -111,6 +114,7 @@ impl ColumnModel {
                     k0R: k0R_node[0],
                     cl: 0.0,
                     cr: 1.0 / d,
+                    weight: weights[0],
                 });
                 for j in 1..=n {
                     // Φ_j = Q(J_j, (P_j − P_{j−1})/Δ): coefficient at the upper node [57].
@@ -123,6 +127,7 @@ impl ColumnModel {
                         k0R: k0R_node[j],
                         cl: 1.0 / d,
                         cr: 1.0 / d,
+                        weight: weights[j],
                     });
                 }
                 top_volume = 0.0;
@@ -133,11 +138,11 @@ impl ColumnModel {
             load,
             scheme,
             z,
-            weights,
             k0R_node,
             faces,
             top_volume,
             top_cache: std::cell::Cell::new(None),
+            sweep_means: std::cell::Cell::new((1.0, 0.0)),
         }
     }
 
@@ -261,11 +266,14 @@ impl ColumnModel {
         if let Some(m) = jac.as_deref_mut() {
             m.fill_zero();
         }
+        let (mut sum_f, mut sum_beta) = (0.0, 0.0);
         for face in &self.faces {
             let (l, r) = (face.l, face.r);
             let Js = face.wl * J[l] + face.wr * J[r];
             let H = (P[r] - P[l]) * face.inv_d;
             let q = self.mixture.flux_uniaxial(Js, H, face.k0R);
+            sum_f += face.weight * q.f;
+            sum_beta += face.weight * q.beta.unwrap_or(0.0);
             // J̇_l −= cl Q, J̇_r += cr Q  ([58]: J̇ = −∂Q/∂Z in divergence form)
             if l < n {
                 dy[l] -= face.cl * q.Q;
@@ -276,6 +284,15 @@ impl ColumnModel {
             if let Some(m) = jac.as_deref_mut() {
                 let dl = q.dQ_dJ * face.wl - q.dQ_dH * dP[l] * face.inv_d;
                 let dr = q.dQ_dJ * face.wr + q.dQ_dH * dP[r] * face.inv_d;
+                if r == l + 1 && r < n {
+                    // An interior face of the conservative scheme, written
+                    // straight into the band (every right-hand side does this).
+                    m.diag[l] -= face.cl * dl;
+                    m.upper[l] -= face.cl * dr;
+                    m.lower[r] += face.cr * dl;
+                    m.diag[r] += face.cr * dr;
+                    continue;
+                }
                 for (row, sign, c) in [(l, -1.0, face.cl), (r, 1.0, face.cr)] {
                     if row < n && c != 0.0 {
                         if l < n {
@@ -288,6 +305,8 @@ impl ColumnModel {
                 }
             }
         }
+        let length = self.length();
+        self.sweep_means.set((sum_f / length, sum_beta / length));
     }
 
     /// Nodal `∂Psc/∂Z`: zero at the impermeable bottom [54a], three-point
@@ -314,24 +333,95 @@ impl ColumnModel {
 
     /// `Psc` and `dPsc/dJ` [45] at the nodes whose strains ε = J − 1 are `eps`.
     fn nodal_stress_eps(&self, eps: &[f64], P: &mut Vec<f64>, dP: &mut Vec<f64>) {
-        P.clear();
-        dP.clear();
-        for &e in eps {
-            let (p, d) = self.mixture.solid.uniaxial_stress(1.0 + e);
-            P.push(p);
-            dP.push(d);
-        }
+        self.stresses(eps.iter().map(|e| 1.0 + e), eps.len(), P, dP)
     }
 
     /// `Psc` and `dPsc/dJ` at every node [45].
     fn nodal_stress(&self, J: &[f64], P: &mut Vec<f64>, dP: &mut Vec<f64>) {
-        P.clear();
-        dP.clear();
-        for &v in J {
-            let (p, d) = self.mixture.solid.uniaxial_stress(v);
-            P.push(p);
-            dP.push(d);
+        self.stresses(J.iter().copied(), J.len(), P, dP)
+    }
+
+    fn stresses(
+        &self,
+        J: impl Iterator<Item = f64>,
+        len: usize,
+        P: &mut Vec<f64>,
+        dP: &mut Vec<f64>,
+    ) {
+        // Written in place: pushing cost 4% of a run in bounds and growth checks.
+        P.resize(len, 0.0);
+        dP.resize(len, 0.0);
+        for ((v, p), d) in J.zip(P.iter_mut()).zip(dP.iter_mut()) {
+            (*p, *d) = self.mixture.solid.uniaxial_stress(v);
         }
+    }
+
+    /// The flux out of the drained top (m/s, positive out) with the
+    /// stresses at the top two nodes.
+    fn outflow(&self, t: f64, J: [f64; 2], P: [f64; 2], dP_top: f64) -> f64 {
+        let m = &self.mixture;
+        let face = self.faces.last().expect("at least one face");
+        let H = (P[1] - P[0]) * face.inv_d;
+        match self.scheme {
+            // The top half-cell balance V_N J̇_N = Q_{N−½} − Q_L closes the
+            // discrete mass balance; J̇_N follows from dT̄/dt = Psc'(J_N) J̇_N.
+            Scheme::Conservative => {
+                let q = m.flux_uniaxial(0.5 * (J[0] + J[1]), H, face.k0R).Q;
+                q - self.top_volume * self.load.rate_before(t) / dP_top
+            }
+            // [46] with the backward difference at the top node.
+            Scheme::Paper => m.flux_uniaxial(J[1], H, face.k0R).Q,
+        }
+    }
+
+    /// The history row at `(t, y)`, in O(N) arithmetic and three stress
+    /// evaluations.
+    ///
+    /// DESIGN: the instantaneous means ⟨f⟩(t), ⟨β⟩(t) are the quadrature of
+    /// f and β over the scheme's own flux points, as the last right-hand
+    /// side left them. The integrator calls this right after a step, whose
+    /// last evaluation was at the final stage's last Newton iterate, within
+    /// the Newton tolerance of `y`. A fresh evaluation of every node's flux
+    /// for each row was 14% of the paper's 20-run study.
+    pub fn history_row(&self, t: f64, y: &[f64]) -> Result<HistoryRow, StepFailure> {
+        let n = self.unknowns();
+        let j_top = self.top_j(t)?;
+        let j_at = |j: usize| if j < n { 1.0 + y[j] } else { j_top };
+        let phi = self.phi_sR();
+        let mut zeta = 0.0;
+        for j in 0..=n {
+            let v = j_at(j);
+            if !v.is_finite() || v <= phi {
+                // The full check names the node and the cause.
+                let mut J = Vec::new();
+                self.full(y, j_top, &mut J)?;
+            }
+            if j > 0 {
+                zeta += 0.5 * (v + j_at(j - 1)) * (self.z[j] - self.z[j - 1]);
+            }
+        }
+        let solid = &self.mixture.solid;
+        let load = self.load.traction(t);
+        let j_bottom = j_at(0);
+        let psc_bottom = solid.uniaxial_stress(j_bottom).0;
+        let below = j_at(n - 1);
+        let (p_below, _) = solid.uniaxial_stress(below);
+        let (p_top, dp_top) = solid.uniaxial_stress(j_top);
+        let (mean_f, mean_beta) = self.sweep_means.get();
+        Ok(HistoryRow {
+            t,
+            load,
+            top_displacement: zeta - self.length(),
+            top_outflow: self.outflow(t, [below, j_top], [p_below, p_top], dp_top),
+            psc_bottom,
+            j_bottom,
+            p_bottom: psc_bottom - load,
+            mean_f,
+            mean_beta: match self.mixture.flow {
+                crate::material::FlowLaw::Darcy => None,
+                crate::material::FlowLaw::Forchheimer { .. } => Some(mean_beta),
+            },
+        })
     }
 
     /// Every reported quantity at `(t, y)`.
@@ -359,36 +449,13 @@ impl ColumnModel {
         for j in 1..=n {
             zeta[j] = zeta[j - 1] + 0.5 * (J[j] + J[j - 1]) * (self.z[j] - self.z[j - 1]);
         }
+        let top_outflow = self.outflow(t, [J[n - 1], J[n]], [P[n - 1], P[n]], dP[n]);
         let length = self.length();
-        let integral =
-            |v: &[f64]| v.iter().zip(&self.weights).map(|(a, w)| a * w).sum::<f64>() / length;
-        let top_outflow = match self.scheme {
-            // The top half-cell balance V_N J̇_N = Q_{N−½} − Q_L closes the
-            // discrete mass balance; J̇_N follows from dT̄/dt = Psc'(J_N) J̇_N.
-            Scheme::Conservative => {
-                let face = self.faces.last().expect("at least one face");
-                let H = (P[n] - P[n - 1]) * face.inv_d;
-                let q = m.flux_uniaxial(0.5 * (J[n] + J[n - 1]), H, face.k0R).Q;
-                q - self.top_volume * self.load.rate_before(t) / dP[n]
-            }
-            // [46] with the backward difference at the top node.
-            Scheme::Paper => {
-                let face = self.faces.last().expect("at least one face");
-                m.flux_uniaxial(J[n], (P[n] - P[n - 1]) * face.inv_d, face.k0R)
-                    .Q
-            }
-        };
         Ok(Snapshot {
             t,
             load,
             top_displacement: zeta[n] - length,
             top_outflow,
-            mean_f: integral(&f),
-            mean_beta: if beta.is_empty() {
-                None
-            } else {
-                Some(integral(&beta))
-            },
             p: P.iter().map(|v| v - load).collect(),
             psc: P,
             J,
@@ -400,6 +467,12 @@ impl ColumnModel {
     }
 }
 
+/// How far (in strain, at every node) the last right-hand side's state may
+/// be from the state a Newton matrix is asked for, for its Jacobian to be
+/// used. A converged stage is within ~1e-8 of the step's end; a rejected
+/// step's stages are far more than this from its start.
+const JACOBIAN_REUSE: f64 = 1e-5;
+
 /// The column as a stiff ODE system, with its scratch space.
 pub(crate) struct ColumnOde<'a> {
     pub model: &'a ColumnModel,
@@ -407,12 +480,16 @@ pub(crate) struct ColumnOde<'a> {
     P: Vec<f64>,
     dP: Vec<f64>,
     jac: Tridiagonal,
+    /// `(t, y)` of the last right-hand side, at which `jac` was assembled
+    jac_at: Option<(f64, Vec<f64>)>,
     lu: ShiftedLu,
     scratch: Vec<f64>,
     /// The largest |p| (Pa) of the column at an accepted state, and at the
     /// state last given to `error_weights`.
     peak_p: f64,
     trial_p_max: f64,
+    peak_q: f64,
+    trial_q_max: f64,
 }
 
 impl<'a> ColumnOde<'a> {
@@ -424,10 +501,13 @@ impl<'a> ColumnOde<'a> {
             P: Vec::with_capacity(n + 1),
             dP: Vec::with_capacity(n + 1),
             jac: Tridiagonal::zeros(n),
+            jac_at: None,
             lu: ShiftedLu::default(),
             scratch: vec![0.0; n],
             peak_p: 0.0,
             trial_p_max: 0.0,
+            peak_q: 0.0,
+            trial_q_max: 0.0,
         }
     }
 }
@@ -437,24 +517,45 @@ impl StiffProblem for ColumnOde<'_> {
         self.model.unknowns()
     }
 
+    /// DESIGN: every right-hand side assembles the Jacobian too (its
+    /// derivatives come out of the same flux evaluations, so it costs only
+    /// the additions), and `prepare` factors that Jacobian when the last
+    /// right-hand side was at the same time and within [`JACOBIAN_REUSE`] of
+    /// `y`. After an accepted step that is the last stage's last Newton
+    /// iterate, within a hundredth of the error tolerance of the new state:
+    /// a fresh sweep of the column there was 14% of a run.
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), StepFailure> {
         let top = self.model.top_j(t)?;
         self.model.full(y, top, &mut self.J)?;
         self.model
-            .assemble(&self.J, &mut self.P, &mut self.dP, dy, None);
+            .assemble(&self.J, &mut self.P, &mut self.dP, dy, Some(&mut self.jac));
+        let (_, at) = self.jac_at.get_or_insert_with(|| (t, Vec::new()));
+        at.clear();
+        at.extend_from_slice(y);
+        self.jac_at.as_mut().expect("just set").0 = t;
         Ok(())
     }
 
     fn prepare(&mut self, t: f64, y: &[f64], c: f64) -> Result<(), StepFailure> {
-        let top = self.model.top_j(t)?;
-        self.model.full(y, top, &mut self.J)?;
-        self.model.assemble(
-            &self.J,
-            &mut self.P,
-            &mut self.dP,
-            &mut self.scratch,
-            Some(&mut self.jac),
-        );
+        let current = self.jac_at.as_ref().is_some_and(|(tt, at)| {
+            *tt == t
+                && at
+                    .iter()
+                    .zip(y)
+                    .all(|(a, b)| (a - b).abs() <= JACOBIAN_REUSE)
+        });
+        if !current {
+            let top = self.model.top_j(t)?;
+            self.model.full(y, top, &mut self.J)?;
+            self.model.assemble(
+                &self.J,
+                &mut self.P,
+                &mut self.dP,
+                &mut self.scratch,
+                Some(&mut self.jac),
+            );
+            self.jac_at = None;
+        }
         self.lu
             .factor(&self.jac, c)
             .map_err(|row| StepFailure::Numerical(format!("singular Newton matrix at row {row}")))
@@ -480,6 +581,7 @@ impl StiffProblem for ColumnOde<'_> {
     /// twice its size and both signs.
     fn accept(&mut self) {
         self.peak_p = self.peak_p.max(self.trial_p_max);
+        self.peak_q = self.peak_q.max(self.trial_q_max);
     }
 
     fn error_weights(&mut self, t: f64, y0: &[f64], y1: &[f64], o: &Options, w: &mut [f64]) {
@@ -502,8 +604,44 @@ impl StiffProblem for ColumnOde<'_> {
             let strain = o.atol + o.rtol * y0[i].abs().max(y1[i].abs());
             *w = strain.min(p_weight / self.dP[i].abs().max(f64::MIN_POSITIVE));
         }
+        self.outflow_weight(o, w);
     }
 }
+
+impl ColumnOde<'_> {
+    /// DESIGN: the outflow is a difference of the state over the top cell,
+    /// and on a column that drains as fast as it is loaded (k0R ≳ 1e-9)
+    /// that difference is a few mPa: the strain and pressure tests above
+    /// let a spike of +35% and dips of 7% into the outflow at k0R = 3e-10.
+    /// So the last unknown node is also held to [`OUTFLOW_TOLERANCE`]·rtol
+    /// of the top-face flux, floored at 1% of the largest seen in the run
+    /// (not tested before any flux was seen). With the factor 30 the
+    /// paper's study takes 1.5% more Newton iterations; with 1, 55%.
+    fn outflow_weight(&mut self, o: &Options, w: &mut [f64]) {
+        let n = w.len();
+        if self.J.len() != n + 1 || n == 0 {
+            return;
+        }
+        let face = self.model.faces.last().expect("at least one face");
+        if face.l + 1 != n || face.r != n {
+            return; // the paper scheme's top face is not a cell's
+        }
+        let H = (self.P[n] - self.P[n - 1]) * face.inv_d;
+        let Js = face.wl * self.J[n - 1] + face.wr * self.J[n];
+        let q = self.model.mixture.flux_uniaxial(Js, H, face.k0R);
+        self.trial_q_max = q.Q.abs();
+        if self.peak_q > 0.0 {
+            let dq = (q.dQ_dJ * face.wl - q.dQ_dH * self.dP[n - 1] * face.inv_d).abs();
+            let allowed = OUTFLOW_TOLERANCE * o.rtol * q.Q.abs().max(0.01 * self.peak_q)
+                / dq.max(f64::MIN_POSITIVE);
+            w[n - 1] = w[n - 1].min(allowed.max(1e-3 * o.atol));
+        }
+    }
+}
+
+/// The outflow's local error tolerance in units of rtol (see
+/// [`ColumnOde::outflow_weight`]).
+const OUTFLOW_TOLERANCE: f64 = 30.0;
 
 #[cfg(test)]
 mod tests {

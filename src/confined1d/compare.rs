@@ -64,10 +64,16 @@ impl HistoryErrors {
     /// The largest relative error of the columns compared relatively (all
     /// but `j_bottom`), with its column name.
     pub fn worst_relative(&self) -> (&'static str, f64) {
+        let (name, e, _) = self.worst_relative_at();
+        (name, e)
+    }
+
+    /// [`HistoryErrors::worst_relative`] and the time (s) where it is.
+    pub fn worst_relative_at(&self) -> (&'static str, f64, f64) {
         self.columns()
             .into_iter()
             .filter(|c| c.0 != "j_bottom")
-            .fold(("", 0.0), |a, c| if c.1 > a.1 { (c.0, c.1) } else { a })
+            .fold(("", 0.0, 0.0), |a, c| if c.1 > a.1 { c } else { a })
     }
 }
 

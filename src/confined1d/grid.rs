@@ -1,17 +1,32 @@
 //! Node placement on [0, L].
 
-/// `nodes` points on [0, L] with cell sizes in geometric progression so that
-/// the bottom cell is `grading` times the top cell (`grading = 1`: uniform).
-/// Refining toward the drained top is what the boundary layer of the
-/// consolidation front asks for.
+/// `nodes` points on [0, L], finest at the drained top: from the top cell
+/// down, each cell is at most [`MAX_GROWTH`] times the one above it, until
+/// the cells are `grading` times the top cell; below that they are uniform.
+/// Too few cells for that growth give a plain geometric progression with
+/// the bottom cell `grading` times the top one (`grading = 1`: uniform).
+///
+/// DESIGN: refining toward the drained top is what the boundary layer of
+/// the consolidation front asks for. A plain progression over every cell
+/// (the grid before) left the bottom cells coarsest, 88 µm of 2 mm with 161
+/// nodes, where under strong Forchheimer flow f falls from 1 at the
+/// impermeable bottom to 0.6 within one cell: ⟨f⟩(t) of Coles–Hartman at
+/// k0R = 1e-13 was 5e-3 to 7e-3 off at 100 s, all from the bottom cells.
 pub fn graded_nodes(length: f64, nodes: usize, grading: f64) -> Vec<f64> {
     let cells = nodes - 1;
-    let q = if cells > 1 {
-        grading.powf(-1.0 / (cells as f64 - 1.0))
+    let growth = if cells > 1 {
+        grading.powf(1.0 / (cells as f64 - 1.0)).max(MAX_GROWTH)
     } else {
         1.0
     };
-    let sizes: Vec<f64> = (0..cells).map(|e| q.powi(e as i32)).collect();
+    // Sizes from the top down, in units of the top cell.
+    let mut sizes: Vec<f64> = Vec::with_capacity(cells);
+    let mut s = 1.0f64;
+    for _ in 0..cells {
+        sizes.push(s.min(grading));
+        s *= growth;
+    }
+    sizes.reverse();
     let total: f64 = sizes.iter().sum();
     let mut z = Vec::with_capacity(nodes);
     z.push(0.0);
@@ -23,6 +38,12 @@ pub fn graded_nodes(length: f64, nodes: usize, grading: f64) -> Vec<f64> {
     z[cells] = length; // exact end point
     z
 }
+
+/// The largest ratio of neighbouring cells of [`graded_nodes`] (when the
+/// cells are enough). Chosen with `bench` at dense output times: 1.08 and
+/// 1.1 did equally well; 1.15 left the consolidation front at 10 s on too
+/// few cells (outflow 2% off).
+pub const MAX_GROWTH: f64 = 1.1;
 
 /// The top cell of [`graded_nodes`] as a fraction of the length.
 pub fn top_cell_fraction(nodes: usize, grading: f64) -> f64 {
@@ -72,7 +93,10 @@ mod tests {
         for n in [641, 2401] {
             let g = default_grading(n, 1000.0, 161);
             assert!(g > 1.0 && g < 1000.0);
-            assert!((top_cell_fraction(n, g) / target - 1.0).abs() < 1e-9, "{n}");
+            // The top cell is the difference of two coordinates near L,
+            // each a sum of hundreds of rounded terms: 1e-7 of its size is
+            // far above that rounding and far below any effect on a run.
+            assert!((top_cell_fraction(n, g) / target - 1.0).abs() < 1e-7, "{n}");
         }
         assert_eq!(default_grading(100_001, 1000.0, 161), 1.0);
     }

@@ -6,6 +6,7 @@ use crate::error::Error;
 use crate::load::LoadCurve;
 use crate::material::Mixture;
 use crate::solver::schedule::{is_output, stop_times, time_means};
+use crate::solver::StiffProblem;
 use crate::solver::{integrate, Options, Stats, StepFailure};
 use serde::{Deserialize, Serialize};
 
@@ -67,22 +68,6 @@ pub struct Run {
     pub failure: Option<Error>,
 }
 
-impl HistoryRow {
-    fn from(s: &Snapshot) -> Self {
-        HistoryRow {
-            t: s.t,
-            load: s.load,
-            top_displacement: s.top_displacement,
-            top_outflow: s.top_outflow,
-            psc_bottom: s.psc[0],
-            j_bottom: s.J[0],
-            p_bottom: s.p[0],
-            mean_f: s.mean_f,
-            mean_beta: s.mean_beta,
-        }
-    }
-}
-
 fn to_error(t: f64, step: usize, h: f64, h_min: f64, failure: StepFailure) -> Error {
     match failure {
         StepFailure::Compaction {
@@ -134,6 +119,7 @@ pub fn run_observed(setup: &Setup, on_row: &mut dyn FnMut(&HistoryRow)) -> Run {
         h_max: t_end,
         h_min: 1e-12 * t_end,
         max_newton: 10,
+        breakpoints: setup.load.breakpoints(),
     };
     let mut stats = Stats::default();
     let mut history = Vec::new();
@@ -144,16 +130,20 @@ pub fn run_observed(setup: &Setup, on_row: &mut dyn FnMut(&HistoryRow)) -> Run {
     let mut t_reached = 0.0;
     let mut observe_error: Option<StepFailure> = None;
 
-    let result = match model.snapshot(0.0, &y0) {
+    let mut ode = ColumnOde::new(&model);
+    // The first row's means come from a right-hand side at the start.
+    let start = ode
+        .rhs(0.0, &y0, &mut vec![0.0; y0.len()])
+        .and_then(|()| Ok((model.history_row(0.0, &y0)?, model.snapshot(0.0, &y0)?)));
+    let result = match start {
         Err(e) => Err((0.0, 0.0, e)),
-        Ok(s0) => {
-            let mut last_means = (s0.mean_f, s0.mean_beta.unwrap_or(0.0));
-            history.push(HistoryRow::from(&s0));
+        Ok((row0, s0)) => {
+            let mut last_means = (row0.mean_f, row0.mean_beta.unwrap_or(0.0));
+            history.push(row0);
             on_row(&history[0]);
             if is_output(0.0) {
                 profiles.push(s0);
             }
-            let mut ode = ColumnOde::new(&model);
             integrate(&mut ode, 0.0, &y0, &stops, &options, &mut stats, |step| {
                 if observe_error.is_some() {
                     return false;
@@ -165,25 +155,31 @@ pub fn run_observed(setup: &Setup, on_row: &mut dyn FnMut(&HistoryRow)) -> Run {
                 // steps the error test takes, the trapezoid's O(h²) error
                 // in ⟨f⟩ is below 1e-5, far under the spatial error.
                 let t_new = step.t_start + step.h;
-                let last = step.stages.len() - 1;
-                match model.snapshot(t_new, &step.stages[last]) {
-                    Ok(s) => {
-                        let means = (s.mean_f, s.mean_beta.unwrap_or(0.0));
+                let y_new = &step.stages[step.stages.len() - 1];
+                let observed = model.history_row(t_new, y_new).and_then(|row| {
+                    let profile = if step.at_stop && is_output(t_new) {
+                        Some(model.snapshot(t_new, y_new)?)
+                    } else {
+                        None
+                    };
+                    Ok((row, profile))
+                });
+                match observed {
+                    Ok((row, profile)) => {
+                        let means = (row.mean_f, row.mean_beta.unwrap_or(0.0));
                         integral_f += 0.5 * step.h * (last_means.0 + means.0);
                         integral_beta += 0.5 * step.h * (last_means.1 + means.1);
                         last_means = means;
-                        history.push(HistoryRow::from(&s));
+                        history.push(row);
                         on_row(history.last().expect("just pushed"));
-                        if step.at_stop && is_output(s.t) {
-                            profiles.push(s);
-                        }
+                        profiles.extend(profile);
                     }
                     Err(e) => {
                         observe_error = Some(e);
                         return false;
                     }
                 }
-                t_reached = step.t_start + step.h;
+                t_reached = t_new;
                 crate::signals::requested().is_none()
             })
             .map(|_| ())

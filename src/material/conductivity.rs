@@ -121,22 +121,31 @@ pub struct ScalarConductivity {
     pub dk0: f64,
     pub k1: f64,
     pub dk1: f64,
+    /// `ln(k0/k0R)`, the deformation factor's logarithm
+    pub ln_g0: f64,
 }
 
 /// The Holmes–Mow factor `((J − φsR)/(1 − φsR))^m0 · exp(m1/2 (J² − 1))` [31]
 /// and its derivative in J.
 pub fn holmes_mow_factor(J: f64, phi_sR: f64, m0: f64, m1: f64) -> (f64, f64) {
+    let (g, dg, _) = holmes_mow_factor_ln(J, phi_sR, m0, m1);
+    (g, dg)
+}
+
+/// [`holmes_mow_factor`] and its logarithm.
+fn holmes_mow_factor_ln(J: f64, phi_sR: f64, m0: f64, m1: f64) -> (f64, f64, f64) {
     let r = (J - phi_sR) / (1.0 - phi_sR);
     // One exp of the summed logarithms (this is the 1D hot path).
-    let g = (m0 * r.ln() + 0.5 * m1 * (J * J - 1.0)).exp();
+    let ln_g = m0 * r.ln() + 0.5 * m1 * (J * J - 1.0);
+    let g = ln_g.exp();
     let dg = g * (m0 / (J - phi_sR) + m1 * J);
-    (g, dg)
+    (g, dg, ln_g)
 }
 
 impl Conductivity {
     /// `k0(J)`, `k1(J)` for a given `k0R` (MODEL §4, [31]).
     pub fn scalars(&self, J: f64, k0R: f64) -> ScalarConductivity {
-        let (g0, dg0) = holmes_mow_factor(J, self.phi_sR, self.m0, self.m1);
+        let (g0, dg0, ln_g0) = holmes_mow_factor_ln(J, self.phi_sR, self.m0, self.m1);
         let (k1, dk1) = if self.k1R == 0.0 {
             (0.0, 0.0)
         } else {
@@ -148,6 +157,7 @@ impl Conductivity {
             dk0: k0R * dg0,
             k1,
             dk1,
+            ln_g0,
         }
     }
 }

@@ -39,6 +39,14 @@ pub struct FluxPoint {
     pub k_eq: f64,
 }
 
+/// A referential conductivity `k0R` (m⁴/(N·s)) with `ln(μ_f k0R)` worked
+/// out once, for the 1D column's flux points (see [`Mixture::k0_point`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct K0Point {
+    pub k0R: f64,
+    ln_kappa_R: f64,
+}
+
 /// The 1D (uniaxial) filtration velocity and its derivatives.
 #[derive(Clone, Copy, Debug)]
 pub struct UniaxialFlux {
@@ -51,6 +59,15 @@ pub struct UniaxialFlux {
 }
 
 impl Mixture {
+    /// A flux point's `k0R` ready for [`Mixture::flux_uniaxial`].
+    pub fn k0_point(&self, k0R: f64) -> K0Point {
+        let ln_kappa_R = match self.flow {
+            FlowLaw::Forchheimer { beta, .. } => beta.ln_kappa(k0R),
+            FlowLaw::Darcy => 0.0,
+        };
+        K0Point { k0R, ln_kappa_R }
+    }
+
     /// Porosity `φf = (J − φsR)/J` (MODEL §1).
     pub fn porosity(&self, J: f64) -> f64 {
         (J - self.phi_sR) / J
@@ -148,8 +165,8 @@ impl Mixture {
     /// The same law in uniaxial strain `F = diag(1,1,J)`, `H = (0,0,H)`:
     /// `Q = −f K_ZZ H` with `K_ZZ = k0/J + k1 J` and `|q_D| = K_ZZ |H|`
     /// ([46], [47]). This is the 1D solver's hot path, hence scalar.
-    pub fn flux_uniaxial(&self, J: f64, H: f64, k0R: f64) -> UniaxialFlux {
-        let c = self.conductivity.scalars(J, k0R);
+    pub fn flux_uniaxial(&self, J: f64, H: f64, k0R: K0Point) -> UniaxialFlux {
+        let c = self.conductivity.scalars(J, k0R.k0R);
         let Kzz = c.k0 / J + c.k1 * J;
         let dKzz = c.dk0 / J - c.k0 / (J * J) + c.dk1 * J + c.k1;
         match self.flow {
@@ -165,7 +182,13 @@ impl Mixture {
                 let (keq, d) = equivalent(c.k0, c.k1, 2.0 + J * J, 1.0 + 2.0 * J * J);
                 let dkeq = d[0] * c.dk0 + d[1] * c.dk1 + d[2] * 2.0 * J + d[3] * 4.0 * J;
                 let phi_f = self.porosity(J);
-                let (b, bk, bphi) = law.evaluate(keq, phi_f);
+                // With k1 = 0, k_eq = k0 = k0R g0 and ln κ needs no logarithm.
+                let ln_kappa = if c.k1 == 0.0 {
+                    k0R.ln_kappa_R + c.ln_g0
+                } else {
+                    law.ln_kappa(keq)
+                };
+                let (b, bk, bphi) = law.evaluate_ln(keq, ln_kappa, phi_f);
                 let dbeta = bk * dkeq + bphi * self.phi_sR / (J * J);
                 let A = rho_f * b * keq; // [39]
                 let dA = rho_f * (dbeta * keq + b * dkeq);
@@ -335,7 +358,7 @@ mod tests {
             for &(J, H) in &[(0.85, 1.2e8), (0.95, -3e7), (1.0, 0.0), (0.7, 5e8)] {
                 let k = Kinematics::new(uniaxial(J)).unwrap();
                 let p = m.flux(&k, &Vector3::new(0.0, 0.0, H), 1e-13);
-                let u = m.flux_uniaxial(J, H, 1e-13);
+                let u = m.flux_uniaxial(J, H, m.k0_point(1e-13));
                 let tol = 1e-12;
                 assert!(
                     (p.Q[2] - u.Q).abs() <= tol * u.Q.abs().max(1e-30),
@@ -353,13 +376,16 @@ mod tests {
                     u.dQ_dJ
                 );
                 assert!((p.f - u.f).abs() < 1e-14);
-                let n = fd::central(|e| m.flux_uniaxial(J + e, H, 1e-13).Q, 1e-7);
+                let n = fd::central(|e| m.flux_uniaxial(J + e, H, m.k0_point(1e-13)).Q, 1e-7);
                 assert!(
                     (n - u.dQ_dJ).abs() <= 1e-6 * u.dQ_dJ.abs().max(1e-20),
                     "{name} FD dQ/dJ"
                 );
                 if H != 0.0 {
-                    let n = fd::central(|e| m.flux_uniaxial(J, H + e, 1e-13).Q, 1e-6 * H.abs());
+                    let n = fd::central(
+                        |e| m.flux_uniaxial(J, H + e, m.k0_point(1e-13)).Q,
+                        1e-6 * H.abs(),
+                    );
                     assert!(
                         (n - u.dQ_dH).abs() <= 1e-6 * u.dQ_dH.abs(),
                         "{name} FD dQ/dH"

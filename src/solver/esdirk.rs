@@ -87,6 +87,9 @@ pub struct Options {
     pub h_min: f64,
     /// Newton iterations per stage before the step is retried smaller
     pub max_newton: usize,
+    /// Times where the right-hand side has a kink (a load ramp's end): the
+    /// stage guess does not extrapolate the past across them.
+    pub breakpoints: Vec<f64>,
 }
 
 /// Counters reported in the summary.
@@ -111,6 +114,22 @@ pub struct StepView<'a> {
 
 const S: usize = 4;
 const NEWTON_TOL: f64 = 0.1;
+/// Fresh Newton matrices a stalled stage may take before the step is cut.
+/// On quasi-static columns each stage is a nonlinear steady solve, and
+/// with top cells of 38 nm one refresh was not enough: k0R = 1e-8 took
+/// 586 steps (305 rejected); with four, 48 (11 rejected); 8 gains nothing.
+/// The paper's study, whose stages rarely stall, takes 2% more Newton
+/// iterations than with one.
+const MAX_REFRESHES: usize = 4;
+/// Newton's tolerance for the last stage, which is the step's result.
+///
+/// DESIGN: the fluxes users read at the drained surface are differences of
+/// the state over its thin top cells (tens of nm), and a Newton correction
+/// of 0.1 of the error weight left the outflow at an output time 5–7% off
+/// (Aminian at k0R = 1e-13, t = 10 and 12 s, outputs every second). The
+/// inner stages need no more: the last stage's stiff solve damps their
+/// errors. 0.01 costs 5% more Newton iterations.
+const NEWTON_TOL_LAST: f64 = 0.01;
 const GAMMA: f64 = 1767732205903.0 / 4055673282236.0;
 
 /// Kennedy & Carpenter (2003), ESDIRK3(2)4L[2]SA: `(c, A, b, b̂)`.
@@ -181,6 +200,8 @@ struct Workspace {
     previous: Option<Past>,
     /// Whether `w` holds weights for the current state.
     weights_current: bool,
+    /// Whether the step starts on one of [`Options::breakpoints`].
+    after_kink: bool,
 }
 
 /// Consecutive rejected attempts of one step before the run gives up. With
@@ -221,6 +242,7 @@ pub fn integrate<P: StiffProblem>(
         rate: 0.5,
         previous: None,
         weights_current: false,
+        after_kink: false,
     };
     let mut h = options.h_initial.min(options.h_max);
     let mut fsal_valid = false;
@@ -275,7 +297,17 @@ pub fn integrate<P: StiffProblem>(
                         past.y.copy_from_slice(&y);
                         past.f.copy_from_slice(&ws.k[0]);
                         past.h = h_step;
-                        ws.previous = Some(past);
+                        // DESIGN: extrapolating the ramp's trend past its
+                        // end made every stage of the next step diverge at
+                        // first (down to 0.07 s steps, and 30% of a run's
+                        // Newton iterations at the shipped case).
+                        let kink = hit
+                            && options
+                                .breakpoints
+                                .iter()
+                                .any(|&b| (b - t_new).abs() <= 1e-12 * t_new.abs().max(1.0));
+                        ws.previous = if kink { None } else { Some(past) };
+                        ws.after_kink = kink;
                         y.copy_from_slice(&ws.stages[S - 1]);
                         // Stiffly accurate: the last stage derivative is f(t_new, y_new).
                         let (first, rest) = ws.k.split_at_mut(1);
@@ -318,8 +350,8 @@ pub fn integrate<P: StiffProblem>(
 /// One step of size `h` from `(t, y)`: the stage values and derivatives.
 ///
 /// Simplified Newton with the matrix `I − hγ ∂f/∂y` taken at the step's
-/// start. When a stage's iteration stalls, the matrix is re-evaluated once
-/// at the current iterate before the step is given up: on quasi-static
+/// start. When a stage's iteration stalls, the matrix is re-evaluated (up
+/// to [`MAX_REFRESHES`] times) at the current iterate before the step is given up: on quasi-static
 /// columns (large k0R, hγ‖∂f/∂y‖ ≫ 1) each stage is a nonlinear steady
 /// solve, and with Forchheimer's √|H| flux the start-of-step matrix is too
 /// far off for any step the error test would accept.
@@ -381,18 +413,22 @@ fn attempt<P: StiffProblem>(
                         + h11 * past.h * k0[m];
                 }
             }
+            // Just past a kink the slopes are the old side's: the
+            // start state is the better guess (the stiff part of the column
+            // is already at its quasi-static state there).
+            None if ws.after_kink => stage.copy_from_slice(y),
             None => {
                 stage.copy_from_slice(z);
                 axpy(hg, &ws.k[i - 1], stage);
             }
         }
-        let mut refreshed = false;
+        let mut refreshed = 0;
         loop {
             match newton_stage(problem, ti, hg, i, o, stats, ws) {
                 Ok(()) => break,
-                Err(e) if refreshed => return Err(e),
+                Err(e) if refreshed >= MAX_REFRESHES => return Err(e),
                 Err(_) => {
-                    refreshed = true;
+                    refreshed += 1;
                     stats.jacobians += 1;
                     let (stages, fresh) = (&ws.stages[i], &ws.z);
                     // Restart from the predictor if the iterate went bad.
@@ -473,7 +509,12 @@ fn newton_stage<P: StiffProblem>(
         // step on the column.
         let rate = ws.rate.min(0.9);
         let remaining = rate / (1.0 - rate) * norm;
-        if remaining < NEWTON_TOL || norm < 1e-10 {
+        let tol = if i == S - 1 {
+            NEWTON_TOL_LAST
+        } else {
+            NEWTON_TOL
+        };
+        if remaining < tol || norm < 1e-10 {
             if it == 0 {
                 // Let θ drift back up (θ^0.8, as Hairer's codes do), so an
                 // old small rate is re-measured rather than trusted forever.
@@ -575,6 +616,7 @@ mod tests {
                 h_max: 1.0,
                 h_min: 1e-14,
                 max_newton: 8,
+                breakpoints: Vec::new(),
             };
             let mut st = Stats::default();
             let y = integrate(&mut p, 0.0, &[2.0], &[1.0, 3.0], &o, &mut st, |_| true).unwrap();
