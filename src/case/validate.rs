@@ -370,6 +370,53 @@ impl Case {
         }
     }
 
+    /// `load.gamma` is a mass on the paper's sample, spread over π Rc²: on
+    /// a mesh whose loaded face has another area that traction is not the
+    /// force the user meant (a 3 mm plug got 2.83 N instead of 1.96 N).
+    fn gamma_matches_the_mesh(
+        &self,
+        c: &Checker,
+        mesh: &crate::mesh::Mesh,
+        boundaries: &[Boundary],
+    ) -> Result<()> {
+        let (Some(gamma), Some(rc)) = (self.load.gamma, self.geometry.rc) else {
+            return Ok(());
+        };
+        let nominal = std::f64::consts::PI * rc * rc;
+        for b in boundaries {
+            let group = match b {
+                Boundary::Traction {
+                    group,
+                    magnitude: Magnitude::Load,
+                    ..
+                }
+                | Boundary::FollowerPressure {
+                    group,
+                    magnitude: Magnitude::Load,
+                } => *group,
+                _ => continue,
+            };
+            let area = crate::fe::group_area(mesh, group);
+            if (area - nominal).abs() > 0.01 * nominal {
+                return c.fail(
+                    "load.gamma",
+                    format!(
+                        "{gamma} kg is spread over π Rc² = {:.4} mm² (geometry.Rc = {rc:e} m), \
+                         but the loaded group \"{}\" has an area of {:.4} mm²: the force on \
+                         it would be {:.4} N, not γ g0 = {:.4} N. Set geometry.Rc to the \
+                         mesh's radius, or give the load as load.traction (Pa)",
+                        nominal * 1e6,
+                        mesh.groups[group].name,
+                        area * 1e6,
+                        gamma * crate::load::G0 * area / nominal,
+                        gamma * crate::load::G0
+                    ),
+                );
+            }
+        }
+        Ok(())
+    }
+
     /// The parts every model shares: material, load, time, output.
     fn common(&self, c: &Checker, profile_range: Option<f64>) -> Result<Common> {
         let solid = self.solid_law(c)?;
@@ -775,6 +822,21 @@ impl Case {
                 }
             });
         }
+        let free = crate::physics::rigid::free_rigid_motions(&mesh, &boundaries);
+        if !free.is_empty() {
+            return c.fail(
+                "boundary",
+                format!(
+                    "the displacement boundaries leave rigid-body motion free ({}): the \
+                     solid could move without deforming, and no solve can fix its position. \
+                     Hold it with displacement components on a group, e.g. a bottom platen \
+                     with components = [\"z\"] plus the lateral motions of a symmetry \
+                     plane, or components = [\"x\", \"y\", \"z\"] on a bonded face",
+                    free.join(", ")
+                ),
+            );
+        }
+        self.gamma_matches_the_mesh(c, &mesh, &boundaries)?;
         let s = self.solver.clone().unwrap_or_default();
         let t_end = common.t_end;
         let dt_initial = c.positive(

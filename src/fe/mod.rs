@@ -27,3 +27,30 @@ pub fn mesh_volume(mesh: &Mesh) -> f64 {
         })
         .sum()
 }
+
+/// Reference area (m²) of a surface group by quadrature over its 6-node
+/// faces (the curved P2 geometry the loads are integrated on: the corner
+/// triangles of the shipped cylinder's top cover 10% less).
+pub fn group_area(mesh: &Mesh, group: usize) -> f64 {
+    let (points, weights) = quadrature::tri_degree4();
+    mesh.faces
+        .iter()
+        .filter(|f| f.group == group)
+        .map(|f| {
+            let x = f.nodes.map(|i| mesh.nodes[i]);
+            points
+                .iter()
+                .zip(&weights)
+                .map(|(s, w)| {
+                    let (_, d) = basis::tri_p2(s);
+                    let (mut a, mut b) = (nalgebra::Vector3::zeros(), nalgebra::Vector3::zeros());
+                    for (xi, di) in x.iter().zip(&d) {
+                        a += xi * di.x;
+                        b += xi * di.y;
+                    }
+                    w * a.cross(&b).norm()
+                })
+                .sum::<f64>()
+        })
+        .sum()
+}

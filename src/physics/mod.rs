@@ -5,6 +5,7 @@
 pub mod element;
 pub mod postprocess;
 pub mod problem;
+pub mod rigid;
 pub mod stepping;
 pub mod surface;
 

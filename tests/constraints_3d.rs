@@ -1,0 +1,88 @@
+//! The 3D case is checked against its mesh before any solve (issue 9,
+//! item 3): rigid-body motion left free by the displacement boundaries,
+//! and a `load.gamma` whose π Rc² is not the loaded face's area.
+
+mod common;
+use common::scratch_dir;
+
+/// The shipped cylinder case with its `[[boundary]]` tables replaced.
+fn case_with(boundaries: &str) -> std::path::PathBuf {
+    let text = std::fs::read_to_string("cases/paper/cylinder_confined.toml").unwrap();
+    let head = &text[..text.find("[[boundary]]").unwrap()];
+    let mesh = std::fs::canonicalize("meshes/cylinder_graded.msh").unwrap();
+    let head = head.replace(
+        "file = \"../../meshes/cylinder_graded.msh\"",
+        &format!("file = {:?}", mesh.to_str().unwrap()),
+    );
+    let dir = scratch_dir("constraints");
+    let path = dir.join("case.toml");
+    std::fs::write(&path, format!("{head}{boundaries}")).unwrap();
+    path
+}
+
+fn check(path: &std::path::Path, set: &[&str]) -> (Option<i32>, String) {
+    let mut args = vec!["check", path.to_str().unwrap()];
+    for s in set {
+        args.extend(["--set", s]);
+    }
+    let (code, err, _) = common::run_cli(&args);
+    (code, err)
+}
+
+const LOADED_TOP: &str = r#"
+[[boundary]]
+group = "top"
+kind = "pressure"
+
+[[boundary]]
+group = "top"
+kind = "follower-pressure"
+"#;
+
+#[test]
+fn a_free_rigid_motion_is_named_before_the_solve() {
+    // The lateral wall holds x and y (and so the rotation about z), but
+    // nothing holds the sample along z: it failed in the linear solver
+    // ("relative residual 5.81e5") with no word of the cause.
+    let path = case_with(&format!(
+        "[[boundary]]\ngroup = \"lateral\"\nkind = \"displacement\"\ncomponents = [\"x\", \"y\"]\n{LOADED_TOP}"
+    ));
+    let (code, err) = check(&path, &[]);
+    assert_eq!(code, Some(3), "{err}");
+    assert!(err.contains("boundary: the displacement boundaries leave rigid-body motion free (translation along z)"), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+
+    // With no displacement boundary at all, all six motions are named.
+    let path = case_with(LOADED_TOP);
+    let (_, err) = check(&path, &[]);
+    for m in [
+        "translation along x",
+        "translation along y",
+        "translation along z",
+    ] {
+        assert!(err.contains(m), "{m}: {err}");
+    }
+    assert_eq!(err.matches("rotation about the").count(), 3, "{err}");
+}
+
+#[test]
+fn the_paper_load_must_fit_the_mesh() {
+    // γ over π Rc² with Rc = 3 mm on the 2.5 mm cylinder: 31% less
+    // traction than the user meant. Within 1% is accepted: the shipped
+    // mesh's top is 0.08% under π (2.5 mm)².
+    let (code, err) = check(
+        std::path::Path::new("cases/paper/cylinder_confined.toml"),
+        &["geometry.Rc=3e-3"],
+    );
+    assert_eq!(code, Some(3), "{err}");
+    assert!(
+        err.contains("load.gamma: 0.2 kg is spread over π Rc² = 28.2743 mm²"),
+        "{err}"
+    );
+    assert!(err.contains("\"top\" has an area of 19.6"), "{err}");
+    let (code, err) = check(
+        std::path::Path::new("cases/paper/cylinder_confined.toml"),
+        &["geometry.Rc=2.51e-3"],
+    );
+    assert_eq!(code, Some(0), "{err}");
+}
