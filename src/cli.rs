@@ -180,6 +180,9 @@ fn run_case(
         return run.failure.map_or(Ok(()), Err);
     }
     let setup = setup_of(&loaded)?;
+    for w in crate::app::check::case_warnings_1d(&setup) {
+        report.line(format!("warning: {w}"));
+    }
     let _signals = crate::signals::Guard::install();
     io::write_running_summary(out, setup.t_end, &loaded.case)?;
     let mut stream = io::HistoryStream::create(out);
@@ -376,72 +379,33 @@ fn sweep(
 }
 
 fn check(path: &Path, set: &[(String, String)]) -> Result<()> {
+    use crate::app::check;
     let loaded = case::load(path, set)?;
     if loaded.case.model.kind == case::ModelKind::ThreeD {
         let s = loaded.case.setup_3d(path)?;
-        println!("{}: valid (3D)", path.display());
-        println!(
-            "mesh             {} nodes, {} tetrahedra, groups: {}",
-            s.mesh.nodes.len(),
-            s.mesh.tets.len(),
-            s.mesh
-                .groups
-                .iter()
-                .map(|g| g.name.clone())
-                .collect::<Vec<_>>()
-                .join(", ")
+        let heading = format!(
+            "{}: valid, 3D {} case",
+            path.display(),
+            check::flow_name(&loaded.case)
         );
-        println!("boundaries       {:?}", s.boundaries);
-        println!(
-            "solid            Holmes–Mow: Hm = {:.6e} Pa, b = {}",
-            s.mixture.solid.hm(),
-            s.mixture.solid.b
-        );
-        println!("load             {:?} (nominal traction, Pa)", s.load);
-        println!(
-            "time             t_end = {} s, rtol = {:e}, dt_initial = {:e} s, dt_max = {:e} s",
-            s.controls.t_end, s.controls.rtol, s.controls.dt_initial, s.controls.dt_max
+        check::print(
+            &heading,
+            &check::describe_3d(&loaded, &s),
+            &check::case_warnings_3d(&s),
         );
         return Ok(());
     }
     let s = setup_of(&loaded)?;
-    let m = &s.mixture;
-    let hm = &m.solid;
-    println!("{}: valid", path.display());
-    println!(
-        "model            confined-1d, flow = {}",
-        match m.flow {
-            crate::material::FlowLaw::Darcy => "darcy",
-            _ => "forchheimer",
-        }
+    let heading = format!(
+        "{}: valid, 1D confined compression, {}",
+        path.display(),
+        check::flow_name(&loaded.case)
     );
-    println!("solid            Holmes–Mow: Hm = {:.6e} Pa, b = {}, alpha0 = {:.6e} Pa, alpha1 = {:.6}, alpha2 = {:.6}", hm.hm(), hm.b, hm.alpha0, hm.alpha1, hm.alpha2);
-    println!("mixture          phi_sR = {}", m.phi_sR);
-    let c = &m.conductivity;
-    println!(
-        "conductivity     k0R = {:?} m^4/(N s), m0 = {}, m1 = {}, k1R = {:e} m^4/(N s)",
-        c.k0R, c.m0, c.m1, c.k1R
+    check::print(
+        &heading,
+        &check::describe_1d(&loaded, &s),
+        &check::case_warnings_1d(&s),
     );
-    if let crate::material::FlowLaw::Forchheimer { beta, rho_f } = m.flow {
-        println!("forchheimer      beta = {beta:?}, rho_f = {rho_f} kg/m^3");
-    }
-    println!("load             {:?} (nominal traction, Pa)", s.load);
-    println!("geometry         L = {:e} m", s.length);
-    println!(
-        "time             t_end = {} s, rtol = {:e}, atol = {:e}",
-        s.t_end, s.rtol, s.atol
-    );
-    println!("output           times = {:?} s", s.output_times);
-    println!(
-        "discretisation   {:?}, {} nodes, grading {}",
-        s.scheme, s.nodes, s.grading
-    );
-    if let Some(j) = confined1d::steady_j(&s) {
-        println!(
-            "steady state     J = {j:.6} under T(t_end) = {:.6e} Pa",
-            s.load.traction(s.t_end)
-        );
-    }
     Ok(())
 }
 

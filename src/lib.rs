@@ -11,6 +11,7 @@
 //! knows no physics); `io` (files), called by `cli` only.
 
 pub mod analytical;
+pub mod app;
 pub mod case;
 pub mod cli;
 pub mod confined1d;

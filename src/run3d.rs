@@ -141,6 +141,9 @@ fn write_fields(path: &Path, pb: &Problem3d, x: &[f64], f: &CellFields) -> Resul
 /// `summary.json` and `run.log` into `out`.
 pub fn run(loaded: &LoadedCase, out: &Path, report: &mut Reporter) -> Result<Run3d> {
     let setup = loaded.case.setup_3d(&loaded.path)?;
+    for w in crate::app::check::case_warnings_3d(&setup) {
+        report.line(format!("warning: {w}"));
+    }
     let mut pb = Problem3d::new(setup)?;
     report.line(format!(
         "{}: {} nodes, {} tetrahedra, {} unknowns ({} free), {} nonzeros",

@@ -1,0 +1,430 @@
+//! `biphasic check`: the case as the solver will take it, in the user's
+//! terms (names, units, groups by name), and the magnitudes that usually
+//! mean a unit mistake.
+
+use super::units::{mm2, seconds, si, sig4};
+use crate::case::{Case, Flow, LoadedCase};
+use crate::confined1d::{self, Setup};
+use crate::load::{LoadCurve, G0};
+use crate::material::{BetaLaw, FlowLaw, K0Profile, Mixture, NamedBeta};
+use crate::physics::problem::{Boundary, Magnitude, NewtonKind};
+use crate::physics::Setup3d;
+use crate::solver::sparse::LinearKind;
+
+/// Labelled lines, printed as two columns.
+pub type Lines = Vec<(&'static str, String)>;
+
+/// Print `lines` under a heading, then the warnings (or "none").
+pub fn print(heading: &str, lines: &Lines, warnings: &[String]) {
+    println!("{heading}");
+    for (label, text) in lines {
+        for (i, part) in text.lines().enumerate() {
+            println!("  {:<14} {part}", if i == 0 { *label } else { "" });
+        }
+    }
+    if warnings.is_empty() {
+        println!("  {:<14} none", "warnings");
+    }
+    for w in warnings {
+        println!("  {:<14} {w}", "warning");
+    }
+}
+
+/// The lines of a 1D case.
+pub fn describe_1d(loaded: &LoadedCase, s: &Setup) -> Lines {
+    let mut l = material(&loaded.case, &s.mixture);
+    l.push(("load", load(&loaded.case, &s.load)));
+    l.push(("sample", format!("height L = {}", si(s.length, "m"))));
+    l.push((
+        "time",
+        format!(
+            "to {}; rtol {:e}, atol {:e} (strain)",
+            si(s.t_end, "s"),
+            s.rtol,
+            s.atol
+        ),
+    ));
+    l.push(("profiles at", seconds(&s.output_times)));
+    let z = confined1d::graded_nodes(s.length, s.nodes, s.grading);
+    let cells: Vec<f64> = z.windows(2).map(|w| w[1] - w[0]).collect();
+    let largest = cells.iter().cloned().fold(0.0, f64::max);
+    l.push((
+        "grid",
+        format!(
+            "{} scheme, {} nodes, grading {} (top cell {}, largest {})",
+            match s.scheme {
+                confined1d::Scheme::Conservative => "conservative",
+                confined1d::Scheme::Paper => "paper",
+            },
+            s.nodes,
+            sig4(s.grading),
+            si(cells[cells.len() - 1], "m"),
+            si(largest, "m")
+        ),
+    ));
+    if let Some(j) = confined1d::steady_j(s) {
+        l.push((
+            "steady state",
+            format!(
+                "J = {j:.6} under {} (drained, at t_end)",
+                si(s.load.traction(s.t_end), "Pa")
+            ),
+        ));
+    }
+    l
+}
+
+/// The lines of a 3D case.
+pub fn describe_3d(loaded: &LoadedCase, s: &Setup3d) -> Lines {
+    let m = &s.mesh;
+    let (lo, hi) = m.bounding_box();
+    let d = hi - lo;
+    let unknowns = 3 * m.nodes.len() + {
+        let mut corners: Vec<usize> = m.tets.iter().flat_map(|t| t[..4].to_vec()).collect();
+        corners.sort_unstable();
+        corners.dedup();
+        corners.len()
+    };
+    let file = loaded
+        .case
+        .mesh
+        .as_ref()
+        .map_or(String::new(), |f| f.file.clone());
+    let mut l: Lines = vec![(
+        "mesh",
+        format!(
+            "{file}: {} nodes, {} tetrahedra, about {unknowns} unknowns (P2 u, P1 p)\n\
+             extent {} × {} × {} mm",
+            m.nodes.len(),
+            m.tets.len(),
+            sig4(d.x * 1e3),
+            sig4(d.y * 1e3),
+            sig4(d.z * 1e3)
+        ),
+    )];
+    let mut groups = Vec::new();
+    for (gi, g) in m.groups.iter().enumerate() {
+        groups.push(match g.dim {
+            3 => format!(
+                "\"{}\": volume, {} tetrahedra",
+                g.name,
+                m.tet_group.iter().filter(|&&t| t == gi).count()
+            ),
+            _ => format!(
+                "\"{}\": surface, {} faces, {}",
+                g.name,
+                m.faces.iter().filter(|f| f.group == gi).count(),
+                mm2(crate::fe::group_area(m, gi))
+            ),
+        });
+    }
+    l.push(("groups", groups.join("\n")));
+    l.push((
+        "boundaries",
+        s.boundaries
+            .iter()
+            .map(|b| boundary(s, b))
+            .collect::<Vec<_>>()
+            .join("\n"),
+    ));
+    l.extend(material(&loaded.case, &s.mixture));
+    l.push(("load", load(&loaded.case, &s.load)));
+    let c = &s.controls;
+    l.push((
+        "time",
+        format!(
+            "to {}; rtol {:e}; first step {}, at most {}",
+            si(c.t_end, "s"),
+            c.rtol,
+            si(c.dt_initial, "s"),
+            si(c.dt_max, "s")
+        ),
+    ));
+    l.push((
+        "solver",
+        format!(
+            "{} Newton (at most {} iterations), {}, tet quadrature of degree {}",
+            match c.newton {
+                NewtonKind::Full => "full",
+                NewtonKind::Modified => "modified",
+            },
+            c.max_newton,
+            match c.linear {
+                LinearKind::Lu => "sparse LU of the tangent",
+                LinearKind::Ldlt => "sparse LDLᵀ of the symmetric tangent",
+            },
+            c.quadrature_degree
+        ),
+    ));
+    l.push(("fields at", seconds(&c.output_times)));
+    l
+}
+
+fn material(case: &Case, m: &Mixture) -> Lines {
+    let hm = &m.solid;
+    let lambda = hm.alpha2 * hm.hm() / hm.b;
+    let mu = 0.5 * (hm.hm() - lambda);
+    let nu = lambda / (2.0 * (lambda + mu));
+    let c = &m.conductivity;
+    let k0 = match &c.k0R {
+        K0Profile::Constant(k) => format!("k0R = {k:e} m⁴/(N·s)"),
+        p => {
+            let (a, b) = p.range();
+            format!("k0R from {a:e} to {b:e} m⁴/(N·s) along the depth profile")
+        }
+    };
+    let law = if c.m0 == 0.0 && c.m1 == 0.0 {
+        "constant".to_string()
+    } else {
+        format!("Holmes–Mow, M (m0) = {}, m1 = {}", sig4(c.m0), sig4(c.m1))
+    };
+    let k1 = if c.k1R == 0.0 {
+        "k1R = 0 (isotropic)".to_string()
+    } else {
+        format!(
+            "k1R = {:e} m⁴/(N·s), m0 = {}, m1 = {}",
+            c.k1R, c.m0_1, c.m1_1
+        )
+    };
+    let flow = match m.flow {
+        FlowLaw::Darcy => "Darcy (f = 1)".to_string(),
+        FlowLaw::Forchheimer { beta, rho_f } => {
+            let named = case
+                .forchheimer
+                .as_ref()
+                .and_then(|f| f.beta.as_str())
+                .and_then(NamedBeta::from_name);
+            let law = match (named, beta) {
+                (Some(n), BetaLaw::Power { c0, c1, c2, .. }) => format!(
+                    "β law \"{}\" ({}): β = {c0:e} κ^{c1}{} (1/m), κ = μf k_eq",
+                    n.name(),
+                    n.authors(),
+                    if c2 == 0.0 {
+                        String::new()
+                    } else {
+                        format!(" φf^{c2}")
+                    }
+                ),
+                (
+                    None,
+                    BetaLaw::Power {
+                        c0,
+                        c1,
+                        c2,
+                        c3,
+                        tau,
+                        ..
+                    },
+                ) => {
+                    format!("custom β = {c0:e} κ^{c1} φf^{c2} τ^{c3} (1/m), τ = {tau}, κ = μf k_eq")
+                }
+                (_, BetaLaw::Constant(b)) => format!("constant β = {b:e} 1/m"),
+            };
+            format!(
+                "Darcy–Forchheimer, {law}\nfluid ρf = {} kg/m³, μf = {}",
+                sig4(rho_f),
+                si(case.fluid.mu, "Pa·s")
+            )
+        }
+    };
+    vec![
+        (
+            "solid",
+            format!(
+                "Holmes–Mow: Hm = {}, ν = {}, b = {}",
+                si(hm.hm(), "Pa"),
+                sig4(nu + 0.0),
+                sig4(hm.b)
+            ),
+        ),
+        (
+            "mixture",
+            format!("φsR = {} (solid volume fraction)", sig4(m.phi_sR)),
+        ),
+        ("conductivity", format!("{k0}, {law}; {k1}")),
+        ("flow", flow),
+    ]
+}
+
+fn load(case: &Case, curve: &LoadCurve) -> String {
+    let how = match (case.load.gamma, case.geometry.rc) {
+        (Some(g), Some(rc)) => format!(
+            " (γ = {} kg: {} N over π Rc² = {})",
+            sig4(g),
+            sig4(g * G0),
+            mm2(std::f64::consts::PI * rc * rc)
+        ),
+        _ => String::new(),
+    };
+    match curve {
+        LoadCurve::RampHold { peak, t_ramp } => format!(
+            "nominal traction ramped to {}{how} over {}, then held",
+            si(*peak, "Pa"),
+            si(*t_ramp, "s")
+        ),
+        LoadCurve::Step { value } => format!("nominal traction {} from t = 0", si(*value, "Pa")),
+        LoadCurve::Table { points } => format!(
+            "nominal traction through {} points, from {} to {}, held after {}",
+            points.len(),
+            si(points[0].1, "Pa"),
+            si(points[points.len() - 1].1, "Pa"),
+            si(points[points.len() - 1].0, "s")
+        ),
+    }
+}
+
+fn boundary(s: &Setup3d, b: &Boundary) -> String {
+    let name = |g: &usize| format!("\"{}\"", s.mesh.groups[*g].name);
+    let magnitude = |m: &Magnitude, unit: &str| match m {
+        Magnitude::Load => "the load curve".to_string(),
+        Magnitude::Value { value, curve } => format!(
+            "{}{}",
+            si(*value, unit),
+            curve.map_or(String::new(), |_| " × its curve".into())
+        ),
+    };
+    match b {
+        Boundary::Displacement {
+            group,
+            components,
+            value,
+            curve,
+        } => {
+            let parts: Vec<String> = ["x", "y", "z"]
+                .iter()
+                .zip(components)
+                .zip(value)
+                .filter(|((_, on), _)| **on)
+                .map(|((c, _), v)| {
+                    if *v == 0.0 {
+                        format!("u_{c} = 0")
+                    } else {
+                        format!("u_{c} = {}", si(*v, "m"))
+                    }
+                })
+                .collect();
+            format!(
+                "{}: {}{}",
+                name(group),
+                parts.join(", "),
+                curve.map_or(String::new(), |_| " × its curve".into())
+            )
+        }
+        Boundary::Pressure {
+            group,
+            value,
+            curve,
+        } if *value == 0.0 && curve.is_none() => {
+            format!("{}: drained, p = 0", name(group))
+        }
+        Boundary::Pressure {
+            group,
+            value,
+            curve,
+        } => format!(
+            "{}: p = {}{}",
+            name(group),
+            si(*value, "Pa"),
+            curve.map_or(String::new(), |_| " × its curve".into())
+        ),
+        Boundary::Traction {
+            group,
+            direction,
+            magnitude: m,
+        } => format!(
+            "{}: nominal traction {} along ({}, {}, {})",
+            name(group),
+            magnitude(m, "Pa"),
+            sig4(direction.x + 0.0),
+            sig4(direction.y + 0.0),
+            sig4(direction.z + 0.0)
+        ),
+        Boundary::FollowerPressure {
+            group,
+            magnitude: m,
+        } => format!(
+            "{}: pressure on the deformed face, {}",
+            name(group),
+            magnitude(m, "Pa")
+        ),
+        Boundary::NormalFlux {
+            group,
+            magnitude: m,
+        } => {
+            format!(
+                "{}: outward fluid flux {}",
+                name(group),
+                magnitude(m, "m/s")
+            )
+        }
+        Boundary::NormalPenalty { group, .. } => {
+            format!("{}: no normal displacement (inclined plane)", name(group))
+        }
+    }
+}
+
+/// Magnitudes that are valid but usually a unit mistake, each naming the
+/// likely fix. `size` is the sample's largest extent (m).
+pub fn warnings(m: &Mixture, size: f64, size_of: &str, mesh: bool) -> Vec<String> {
+    let mut w = Vec::new();
+    let hint = if mesh {
+        "A mesh drawn in mm needs scaling to m (gmsh: Mesh.ScalingFactor = 0.001)"
+    } else {
+        "Lengths are in m: 2 mm is 2e-3"
+    };
+    if size > 1.0 {
+        w.push(format!(
+            "{size_of} is {}: larger than 1 m. {hint}",
+            si(size, "m")
+        ));
+    } else if size < 1e-5 {
+        w.push(format!(
+            "{size_of} is {}: smaller than 10 µm. {hint}",
+            si(size, "m")
+        ));
+    }
+    let (lo, hi) = m.conductivity.k0R.range();
+    if lo < 1e-20 || hi > 1e-8 {
+        let range = if lo == hi {
+            format!("{lo:e}")
+        } else {
+            format!("{lo:e}…{hi:e}")
+        };
+        w.push(format!(
+            "conductivity.k0R: {range} m⁴/(N·s) is outside 1e-20…1e-8 (cartilage: \
+             ~1e-15…1e-13). A value in mm⁴/(N·s) is 1e12 times the value in m⁴/(N·s)"
+        ));
+    }
+    let hm = m.solid.hm();
+    if !(1e3..=1e9).contains(&hm) {
+        w.push(format!(
+            "solid.Hm: {} is outside 1 kPa…1 GPa (cartilage: ~0.1…2 MPa). Moduli are in \
+             Pa: 0.407 MPa is 0.407e6",
+            si(hm, "Pa")
+        ));
+    }
+    w
+}
+
+/// The warnings of a case, for `check` and at the start of `run`.
+pub fn case_warnings_1d(s: &Setup) -> Vec<String> {
+    warnings(&s.mixture, s.length, "geometry.L", false)
+}
+
+pub fn case_warnings_3d(s: &Setup3d) -> Vec<String> {
+    let (lo, hi) = s.mesh.bounding_box();
+    warnings(
+        &s.mixture,
+        (hi - lo).amax(),
+        "the mesh's largest extent",
+        true,
+    )
+}
+
+/// Whether the flow law in the case is Darcy (for the heading).
+pub fn flow_name(case: &Case) -> &'static str {
+    match case.model.flow {
+        Flow::Darcy => "Darcy",
+        Flow::Forchheimer => "Darcy–Forchheimer",
+    }
+}

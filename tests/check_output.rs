@@ -1,0 +1,93 @@
+//! `biphasic check` speaks the user's language (issue 9, item 8): names,
+//! units and groups by name, no Rust debug values, and a warning for the
+//! magnitudes that usually mean a unit mistake.
+
+fn check(args: &[&str]) -> (Option<i32>, String) {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_biphasic"))
+        .arg("check")
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+    )
+}
+
+/// What `{:?}` of the resolved types used to print.
+fn no_debug_values(out: &str) {
+    for debug in [
+        "RampHold {",
+        "Power {",
+        "Constant(",
+        "Some(",
+        "Displacement {",
+        "group: ",
+    ] {
+        assert!(!out.contains(debug), "{debug} in:\n{out}");
+    }
+}
+
+#[test]
+fn the_3d_case_by_name_and_unit() {
+    let (code, out) = check(&["cases/paper/cylinder_confined.toml"]);
+    assert_eq!(code, Some(0), "{out}");
+    no_debug_values(&out);
+    for line in [
+        "valid, 3D Darcy–Forchheimer case",
+        "\"bottom\": u_x = 0, u_y = 0, u_z = 0",
+        "\"lateral\": u_x = 0, u_y = 0",
+        "\"top\": drained, p = 0",
+        "\"top\": surface, 14 faces, 19.62 mm²",
+        "Hm = 407 kPa, ν = 0, b = 1.105",
+        "β law \"tek\" (Tek et al.)",
+        "ramped to -99.92 kPa (γ = 0.2 kg: 1.962 N over π Rc² = 19.63 mm²) over 10 s",
+        "warnings       none",
+    ] {
+        assert!(out.contains(line), "{line:?} not in:\n{out}");
+    }
+}
+
+#[test]
+fn the_1d_case_by_name_and_unit() {
+    let (code, out) = check(&["cases/paper/confined_1d.toml"]);
+    assert_eq!(code, Some(0), "{out}");
+    no_debug_values(&out);
+    for line in [
+        "valid, 1D confined compression, Darcy–Forchheimer",
+        "height L = 2 mm",
+        "161 nodes, grading 500 (top cell 38.18 nm, largest 19.09 µm)",
+        "J = 0.801209",
+    ] {
+        assert!(out.contains(line), "{line:?} not in:\n{out}");
+    }
+}
+
+#[test]
+fn unit_mistakes_are_warned_with_the_fix() {
+    // k0R in mm⁴/(N·s), Hm in MPa, L in mm: each valid, each a slip.
+    let (code, out) = check(&[
+        "cases/paper/confined_1d.toml",
+        "--set",
+        "conductivity.k0R=1e-3",
+        "--set",
+        "solid.Hm=0.407",
+        "--set",
+        "geometry.L=2",
+    ]);
+    assert_eq!(code, Some(0), "{out}");
+    assert!(
+        out.contains("geometry.L is 2 m: larger than 1 m. Lengths are in m"),
+        "{out}"
+    );
+    assert!(
+        out.contains("conductivity.k0R: 1e-3 m⁴/(N·s) is outside 1e-20…1e-8"),
+        "{out}"
+    );
+    assert!(
+        out.contains("solid.Hm: 407 mPa is outside 1 kPa…1 GPa"),
+        "{out}"
+    );
+    assert_eq!(out.matches("warning ").count(), 3, "{out}");
+}
