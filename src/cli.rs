@@ -299,11 +299,43 @@ fn sweep(
 ) -> Result<()> {
     let text = case::read_text(path)?;
     let runs = sweep_runs(beta, k0r)?;
+    let parse =
+        |law: &str, k: Option<f64>| case::parse_case(&text, path, &run_overrides(set, law, k));
+    let three_d = parse(&runs[0].0, runs[0].1)?.model.kind == case::ModelKind::ThreeD;
+    let outcomes = if three_d {
+        sweep_3d(path, &runs, &parse, out, report)?
+    } else {
+        sweep_1d(path, &runs, &parse, out, report)?
+    };
+    write_sweep(out, outcomes, report)
+}
+
+/// One run of a sweep: its law, k0R, figures, and how it ended.
+struct SweepOutcome {
+    law: String,
+    k0r: f64,
+    figures: Figures,
+    /// `Err` when the run failed or its files could not be written
+    result: Result<()>,
+}
+
+fn run_folder(out: &Path, law: &str, k: f64) -> PathBuf {
+    out.join("runs").join(format!("{law}_k0r{k:e}"))
+}
+
+/// 1D runs in parallel, one per thread: each is milliseconds.
+fn sweep_1d(
+    path: &Path,
+    runs: &[(String, Option<f64>)],
+    parse: &dyn Fn(&str, Option<f64>) -> Result<case::Case>,
+    out: &Path,
+    report: &mut Reporter,
+) -> Result<Vec<SweepOutcome>> {
     // Parse and validate every run before any of them starts.
     let prepared: Vec<(String, f64, case::Case, Setup)> = runs
         .iter()
         .map(|(law, k)| {
-            let c = case::parse_case(&text, path, &run_overrides(set, law, *k))?;
+            let c = parse(law, *k)?;
             let s = c.setup(path)?;
             let k0 = s.mixture.conductivity.k0R.range().0;
             Ok((law.clone(), k.unwrap_or(k0), c, s))
@@ -318,19 +350,86 @@ fn sweep(
         "{elapsed_precise} [{bar:30}] {pos}/{len} runs",
     );
     let bar = report.bar().cloned();
-    let results: Vec<(confined1d::Run, Result<()>)> = prepared
+    let outcomes = prepared
         .par_iter()
         .map(|(law, k, c, s)| {
             let run = confined1d::run(s);
-            let dir = out.join("runs").join(format!("{law}_k0r{k:e}"));
-            let written = finish(s, &run, &dir, c);
+            let written = finish(s, &run, &run_folder(out, law, *k), c);
             if let Some(b) = &bar {
                 b.inc(1);
             }
-            (run, written)
+            SweepOutcome {
+                law: law.clone(),
+                k0r: *k,
+                figures: Figures::of(&run),
+                result: written.and(run.failure.map_or(Ok(()), Err)),
+            }
         })
         .collect();
     report.finish_bar();
+    Ok(outcomes)
+}
+
+/// 3D runs one after another, each with every thread (issue 9, item 7).
+/// Every run is validated against its mesh before the first starts; a
+/// signal ends the run it is on (written as interrupted) and the sweep.
+fn sweep_3d(
+    path: &Path,
+    runs: &[(String, Option<f64>)],
+    parse: &dyn Fn(&str, Option<f64>) -> Result<case::Case>,
+    out: &Path,
+    report: &mut Reporter,
+) -> Result<Vec<SweepOutcome>> {
+    let prepared: Vec<(String, f64, LoadedCase)> = runs
+        .iter()
+        .map(|(law, k)| {
+            let c = parse(law, *k)?;
+            let s = c.setup_3d(path)?;
+            let k0 = s.mixture.conductivity.k0R.range().0;
+            let loaded = LoadedCase {
+                path: path.to_path_buf(),
+                case: c,
+            };
+            Ok((law.clone(), k.unwrap_or(k0), loaded))
+        })
+        .collect::<Result<_>>()?;
+    let _claim = crate::io::claim_output(out)?;
+    let mut outcomes = Vec::new();
+    for (i, (law, k, loaded)) in prepared.iter().enumerate() {
+        report.line(format!(
+            "run {}/{}: {law}, k0R = {k:e}",
+            i + 1,
+            prepared.len()
+        ));
+        // Each run keeps its own log; the sweep's shows one line per run.
+        let mut quiet = Reporter::new(Verbosity::Quiet);
+        let dir = run_folder(out, law, *k);
+        let (figures, result) = match crate::run3d::run(loaded, &dir, &mut quiet) {
+            Ok(run) => (Figures::of_3d(&run), run.failure.map_or(Ok(()), Err)),
+            Err(e) => (Figures::none(), Err(e)),
+        };
+        let stop = matches!(result, Err(Error::Interrupted { .. }));
+        outcomes.push(SweepOutcome {
+            law: law.clone(),
+            k0r: *k,
+            figures,
+            result,
+        });
+        if stop {
+            report.line(format!(
+                "interrupted: {} of {} runs not started",
+                prepared.len() - i - 1,
+                prepared.len()
+            ));
+            break;
+        }
+    }
+    Ok(outcomes)
+}
+
+/// sweep.csv, the table on screen and the sweep's log; the first failure
+/// is the sweep's error.
+fn write_sweep(out: &Path, outcomes: Vec<SweepOutcome>, report: &mut Reporter) -> Result<()> {
     let mut csv = String::from(
         "beta_law,k0r,mean_beta,mean_f,top_outflow_peak,j_bottom_end,psc_bottom_end\n",
     );
@@ -339,19 +438,17 @@ fn sweep(
         "beta_law", "k0r", "mean_beta", "mean_f", "outflow_peak", "J(0,T)", "Psc(0,T)", "status"
     ));
     let mut first_error = None;
-    for ((law, k, _, _), (run, written)) in prepared.iter().zip(results) {
-        let f = Figures::of(&run);
+    let count = outcomes.len();
+    for o in outcomes {
+        let f = &o.figures;
+        let (law, k) = (&o.law, o.k0r);
         let mb = f.mean_beta.map_or(String::new(), |b| format!("{b:e}"));
         let _ = writeln!(
             csv,
             "{law},{k:e},{mb},{:e},{:e},{:e},{:e}",
             f.mean_f, f.top_outflow_peak, f.j_bottom_end, f.psc_bottom_end
         );
-        let status = if run.failure.is_some() {
-            "FAILED"
-        } else {
-            "ok"
-        };
+        let status = if o.result.is_err() { "FAILED" } else { "ok" };
         report.line(format!(
             "{:<16} {:>9.2e} {:>12} {:>8.4} {:>12.4e} {:>8.4} {:>12.4e} {:>7}",
             law,
@@ -364,14 +461,14 @@ fn sweep(
             status
         ));
         if first_error.is_none() {
-            first_error = written.err().or(run.failure);
+            first_error = o.result.err();
         }
     }
     io::write_atomic(&out.join("sweep.csv"), csv.as_bytes())?;
     report.line(format!(
         "wrote {} and {} runs under {}",
         out.join("sweep.csv").display(),
-        prepared.len(),
+        count,
         out.join("runs").display()
     ));
     report.write_log(out)?;

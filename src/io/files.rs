@@ -262,15 +262,30 @@ pub struct Figures {
 
 impl Figures {
     pub fn of(run: &Run) -> Self {
-        let last = run.history.last();
+        Self::of_history(run.mean_f, run.mean_beta, &run.history)
+    }
+
+    /// The figures of a 3D run (its rows carry the same columns).
+    pub fn of_3d(run: &crate::physics::stepping::Run3d) -> Self {
+        let rows: Vec<HistoryRow> = run.history.iter().map(|r| r.row.clone()).collect();
+        Self::of_history(run.mean_f, run.mean_beta, &rows)
+    }
+
+    /// A run that produced nothing (its setup or its folder failed).
+    pub fn none() -> Self {
+        Self::of_history(f64::NAN, None, &[])
+    }
+
+    fn of_history(mean_f: f64, mean_beta: Option<f64>, history: &[HistoryRow]) -> Self {
+        let last = history.last();
         let end = |f: fn(&HistoryRow) -> f64| last.map_or(f64::NAN, f);
         Figures {
-            mean_f: run.mean_f,
-            mean_beta: run.mean_beta,
-            top_outflow_peak: run
-                .history
+            mean_f,
+            mean_beta,
+            top_outflow_peak: history
                 .iter()
                 .map(|r| r.top_outflow)
+                .filter(|v| v.is_finite())
                 .fold(f64::NEG_INFINITY, f64::max),
             top_displacement_end: end(|r| r.top_displacement),
             j_bottom_end: end(|r| r.j_bottom),
