@@ -6,7 +6,7 @@ mod common;
 use common::scratch_dir;
 
 /// The shipped cylinder case with its `[[boundary]]` tables replaced.
-fn case_with(boundaries: &str) -> std::path::PathBuf {
+fn case_with(name: &str, boundaries: &str) -> std::path::PathBuf {
     let text = std::fs::read_to_string("cases/paper/cylinder_confined.toml").unwrap();
     let head = &text[..text.find("[[boundary]]").unwrap()];
     let mesh = std::fs::canonicalize("meshes/cylinder_graded.msh").unwrap();
@@ -14,7 +14,7 @@ fn case_with(boundaries: &str) -> std::path::PathBuf {
         "file = \"../../meshes/cylinder_graded.msh\"",
         &format!("file = {:?}", mesh.to_str().unwrap()),
     );
-    let dir = scratch_dir("constraints");
+    let dir = scratch_dir(name);
     let path = dir.join("case.toml");
     std::fs::write(&path, format!("{head}{boundaries}")).unwrap();
     path
@@ -44,7 +44,7 @@ fn a_free_rigid_motion_is_named_before_the_solve() {
     // The lateral wall holds x and y (and so the rotation about z), but
     // nothing holds the sample along z: it failed in the linear solver
     // ("relative residual 5.81e5") with no word of the cause.
-    let path = case_with(&format!(
+    let path = case_with("rigid-z", &format!(
         "[[boundary]]\ngroup = \"lateral\"\nkind = \"displacement\"\ncomponents = [\"x\", \"y\"]\n{LOADED_TOP}"
     ));
     let (code, err) = check(&path, &[]);
@@ -53,7 +53,7 @@ fn a_free_rigid_motion_is_named_before_the_solve() {
     assert_eq!(err.lines().count(), 1, "{err}");
 
     // With no displacement boundary at all, all six motions are named.
-    let path = case_with(LOADED_TOP);
+    let path = case_with("rigid-all", LOADED_TOP);
     let (_, err) = check(&path, &[]);
     for m in [
         "translation along x",
@@ -85,4 +85,75 @@ fn the_paper_load_must_fit_the_mesh() {
         &["geometry.Rc=2.51e-3"],
     );
     assert_eq!(code, Some(0), "{err}");
+}
+
+#[test]
+fn a_total_force_is_that_force_whatever_the_area() {
+    // 1.5 N pressed down on the top, ramped over 10 s: the bottom's
+    // reaction balances it at every step (no inertia; the frictionless
+    // wall carries no z force), to the Newton tolerance (1e-4 here is
+    // far above it and far below the 0.08% by which the top's area
+    // differs from π Rc²).
+    let path = case_with(
+        "force-case",
+        r#"
+[[boundary]]
+group = "bottom"
+kind = "displacement"
+components = ["x", "y", "z"]
+
+[[boundary]]
+group = "lateral"
+kind = "displacement"
+components = ["x", "y"]
+
+[[boundary]]
+group = "top"
+kind = "pressure"
+
+[[boundary]]
+group = "top"
+kind = "force"
+value = -1.5
+direction = [0.0, 0.0, 1.0]
+curve = "ramp"
+
+[curves.ramp]
+kind = "ramp-hold"
+t_ramp = 10.0
+"#,
+    );
+    let out = scratch_dir("force-3d");
+    let (code, err, _) = common::run_cli(&[
+        "run",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+        "--set",
+        "time.t_end=12",
+        "--set",
+        "output.times=[]",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let text = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| head.iter().position(|h| *h == n).unwrap();
+    let (t, rz) = (col("t"), col("reaction_bottom_z"));
+    let mut checked = 0;
+    for l in lines {
+        let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+        let applied = 1.5 * (v[t] / 10.0).min(1.0);
+        if applied > 0.1 {
+            assert!(
+                (v[rz] - applied).abs() < 1e-4 * applied,
+                "t = {}: {} N",
+                v[t],
+                v[rz]
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 5);
 }

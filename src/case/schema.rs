@@ -296,8 +296,11 @@ pub enum BoundaryKind {
     Displacement,
     /// p fixed at `value` (Pa); 0 is a drained face
     Pressure,
-    /// nominal traction T̄(t) · direction, T̄ from [load]
+    /// nominal traction T̄(t) · direction, T̄ from [load] or `value` (Pa)
     Traction,
+    /// a total force `value` (N) · direction, times `curve`, spread evenly
+    /// over the group's reference area as a nominal traction
+    Force,
     /// outward normal fluid flux Q·N = value (m/s)
     NormalFlux,
     /// a pressure on the current surface (Pa): `value`, or −T̄(t) from [load]
@@ -328,10 +331,10 @@ pub struct BoundaryInput {
     /// displacement: which of "x", "y", "z"
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub components: Option<Vec<String>>,
-    /// displacement (m, one per listed component, or one for all), pressure (Pa), normal-flux (m/s)
+    /// displacement (m, one per listed component, or one for all), pressure (Pa), traction (Pa), force (N), normal-flux (m/s)
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub value: Option<toml::Value>,
-    /// traction: unit direction of T̄ (default [0, 0, 1]: T̄ < 0 pushes along −z)
+    /// traction, force: direction of T̄ or F (normalised; default [0, 0, 1]: a negative value pushes along −z)
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub direction: Option<[f64; 3]>,
     /// a `[curves.NAME]` that scales `value` in time

@@ -784,7 +784,7 @@ impl Case {
                         curve,
                     }
                 }
-                BoundaryKind::Traction => {
+                BoundaryKind::Traction | BoundaryKind::Force => {
                     forbid("components", b.components.is_some())?;
                     let d = b.direction.unwrap_or([0.0, 0.0, 1.0]);
                     let v = nalgebra::Vector3::new(d[0], d[1], d[2]);
@@ -795,10 +795,28 @@ impl Case {
                     if !(largest > 0.0) || !v.iter().all(|x| x.is_finite()) {
                         return c.fail(&key("direction"), "must be a finite, non-zero vector");
                     }
+                    let magnitude = match (b.kind, magnitude(c)?) {
+                        (BoundaryKind::Force, Magnitude::Load) => {
+                            return c.fail(&key("value"), "missing: the total force (N)");
+                        }
+                        // F over the reference area: the force the user
+                        // named, whatever the mesh's area (issue 9, item 3).
+                        (BoundaryKind::Force, Magnitude::Value { value, curve }) => {
+                            let area = crate::fe::group_area(&mesh, group);
+                            if !(area > 0.0) {
+                                return c.fail(&key("group"), "has no area to spread a force over");
+                            }
+                            Magnitude::Value {
+                                value: value / area,
+                                curve,
+                            }
+                        }
+                        (_, m) => m,
+                    };
                     Boundary::Traction {
                         group,
                         direction: (v / largest).normalize(),
-                        magnitude: magnitude(c)?,
+                        magnitude,
                     }
                 }
                 BoundaryKind::FollowerPressure => {
