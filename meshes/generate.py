@@ -25,6 +25,8 @@ MESHES = [
     ("cylinder.geo", "cylinder_graded.msh", {"h": 2e-3, "n": 24, "q": 1.08}, True),
     ("cylinder.geo", "cylinder_fine.msh", {"h": 0.8e-3, "n": 16, "q": 1.15}, True),
     ("square_column.geo", "square_column.msh", {"h": 0.5e-3}, False),
+    # two regions (issue 9): cartilage bonded to bone
+    ("bilayer_column.geo", "bilayer_column.msh", {"h": 0.25e-3}, False),
 ]
 
 

@@ -18,7 +18,7 @@ pub fn peak_memory_mib() -> Option<f64> {
     Some(kb / 1024.0)
 }
 
-fn history_csv(rows: &[Row3d], labels: &[(String, [bool; 3])]) -> String {
+fn history_csv(rows: &[Row3d], labels: &[(String, [bool; 3])], groups: &[String]) -> String {
     let mut s = String::from(io::HISTORY_HEADER);
     s.push_str(",dt,newton_iterations");
     let axes = ["x", "y", "z"];
@@ -28,6 +28,9 @@ fn history_csv(rows: &[Row3d], labels: &[(String, [bool; 3])]) -> String {
                 let _ = write!(s, ",reaction_{name}_{}", axes[i]);
             }
         }
+    }
+    for g in groups {
+        let _ = write!(s, ",{g}");
     }
     s.push('\n');
     let num = |v: f64| {
@@ -60,6 +63,7 @@ fn history_csv(rows: &[Row3d], labels: &[(String, [bool; 3])]) -> String {
                 }
             }
         }
+        line.extend(r.groups.iter().map(|&v| num(v)));
         let _ = writeln!(s, "{}", line.join(","));
     }
     s
@@ -176,6 +180,7 @@ pub fn run(loaded: &LoadedCase, out: &Path, report: &mut Reporter) -> Result<Run
         .iter()
         .map(|(name, _, comps)| (name.clone(), *comps))
         .collect();
+    let group_labels = crate::physics::observe::GroupObservables::new(&pb).labels();
     let mut rows: Vec<Row3d> = Vec::new();
     let mut stream_error: Option<crate::error::Error> = None;
     let mut entries: Vec<(f64, String)> = Vec::new();
@@ -205,7 +210,7 @@ pub fn run(loaded: &LoadedCase, out: &Path, report: &mut Reporter) -> Result<Run
         if let Some(row) = row {
             rows.push(row.clone());
             if stream_error.is_none() {
-                let csv = history_csv(&rows, &labels);
+                let csv = history_csv(&rows, &labels, &group_labels);
                 if let Err(e) = io::write_atomic(&out_dir.join("history.csv"), csv.as_bytes()) {
                     stream_error = Some(e);
                 }
@@ -242,7 +247,7 @@ pub fn run(loaded: &LoadedCase, out: &Path, report: &mut Reporter) -> Result<Run
     }
     io::write_atomic(
         &out.join("history.csv"),
-        history_csv(&run.history, &run.reaction_labels).as_bytes(),
+        history_csv(&run.history, &run.reaction_labels, &run.group_labels).as_bytes(),
     )?;
     let last = run.history.last().map(|r| r.row.clone());
     let status = match &run.failure {

@@ -127,7 +127,23 @@ pub fn describe_3d(loaded: &LoadedCase, s: &Setup3d) -> Lines {
             .collect::<Vec<_>>()
             .join("\n"),
     ));
-    l.extend(material(&loaded.case, &s.mixture));
+    if s.regions.is_empty() {
+        l.extend(material(&loaded.case, &s.mixture));
+    } else {
+        for (r, input) in s.regions.iter().zip(&loaded.case.region) {
+            let mut case = loaded.case.clone();
+            if let Some(f) = &input.forchheimer {
+                case.forchheimer = Some(f.clone());
+            }
+            let count = s
+                .tet_region
+                .iter()
+                .filter(|&&t| s.regions[t].name == r.name)
+                .count();
+            l.push(("region", format!("\"{}\" ({count} tetrahedra):", r.name)));
+            l.extend(material(&case, &r.mixture));
+        }
+    }
     l.push(("load", load(&loaded.case, &s.load)));
     let c = &s.controls;
     l.push((
@@ -383,6 +399,13 @@ pub fn warnings(m: &Mixture, size: f64, size_of: &str, mesh: bool) -> Vec<String
             si(size, "m")
         ));
     }
+    w.extend(material_warnings(m, ""));
+    w
+}
+
+/// [`warnings`] of one material; `prefix` names its region's keys.
+fn material_warnings(m: &Mixture, prefix: &str) -> Vec<String> {
+    let mut w = Vec::new();
     let (lo, hi) = m.conductivity.k0R.range();
     if lo < 1e-20 || hi > 1e-8 {
         let range = if lo == hi {
@@ -391,14 +414,14 @@ pub fn warnings(m: &Mixture, size: f64, size_of: &str, mesh: bool) -> Vec<String
             format!("{lo:e}…{hi:e}")
         };
         w.push(format!(
-            "conductivity.k0R: {range} m⁴/(N·s) is outside 1e-20…1e-8 (cartilage: \
+            "{prefix}conductivity.k0R: {range} m⁴/(N·s) is outside 1e-20…1e-8 (cartilage: \
              ~1e-15…1e-13). A value in mm⁴/(N·s) is 1e12 times the value in m⁴/(N·s)"
         ));
     }
     let hm = m.solid.hm();
     if !(1e3..=1e9).contains(&hm) {
         w.push(format!(
-            "solid.Hm: {} is outside 1 kPa…1 GPa (cartilage: ~0.1…2 MPa). Moduli are in \
+            "{prefix}solid.Hm: {} is outside 1 kPa…1 GPa (cartilage: ~0.1…2 MPa). Moduli are in \
              Pa: 0.407 MPa is 0.407e6",
             si(hm, "Pa")
         ));
@@ -413,12 +436,21 @@ pub fn case_warnings_1d(s: &Setup) -> Vec<String> {
 
 pub fn case_warnings_3d(s: &Setup3d) -> Vec<String> {
     let (lo, hi) = s.mesh.bounding_box();
-    warnings(
+    let mut w = warnings(
         &s.mixture,
         (hi - lo).amax(),
         "the mesh's largest extent",
         true,
-    )
+    );
+    if !s.regions.is_empty() {
+        // The first region's material is `s.mixture`, warned on above
+        // without its region's name.
+        w.truncate(w.len() - material_warnings(&s.mixture, "").len());
+        for (i, r) in s.regions.iter().enumerate() {
+            w.extend(material_warnings(&r.mixture, &format!("region[{i}].")));
+        }
+    }
+    w
 }
 
 /// Whether the flow law in the case is Darcy (for the heading).

@@ -22,6 +22,9 @@ pub struct Case {
     /// 3D only: boundary conditions by physical-group name
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub boundary: Vec<BoundaryInput>,
+    /// 3D only: one material per physical volume group, `[[region]]`
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub region: Vec<RegionInput>,
     /// 3D only: named curves for boundary values, `[curves.NAME]`
     #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
     pub curves: std::collections::BTreeMap<String, CurveInput>,
@@ -307,6 +310,27 @@ pub enum BoundaryKind {
     FollowerPressure,
     /// zero displacement normal to a planar, axis-aligned group
     NormalDisplacement,
+}
+
+/// The material of one physical volume group. Each table given replaces
+/// the case's top-level table of the same name for this region; the ones
+/// left out are the top-level ones.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RegionInput {
+    /// physical volume group name in the mesh
+    pub group: String,
+    /// "darcy" or "forchheimer" in this region (default: model.flow)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub flow: Option<Flow>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub solid: Option<Solid>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mixture: Option<MixtureInput>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub conductivity: Option<ConductivityInput>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub forchheimer: Option<Forchheimer>,
 }
 
 /// A named curve: a dimensionless factor of time.

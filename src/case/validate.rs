@@ -8,7 +8,7 @@ use crate::error::Result;
 use crate::load::LoadCurve;
 use crate::material::conductivity::Axis;
 use crate::material::{BetaLaw, Conductivity, FlowLaw, HolmesMow, K0Profile, Mixture, NamedBeta};
-use crate::physics::problem::{Boundary, Controls, Magnitude, NewtonKind, Setup3d};
+use crate::physics::problem::{Boundary, Controls, Magnitude, NewtonKind, Region, Setup3d};
 
 /// Chosen by `bench-3d` (see the README).
 pub const DEFAULT_NEWTON: NewtonKind = NewtonKind::Modified;
@@ -19,11 +19,24 @@ use std::path::Path;
 
 struct Checker<'a> {
     path: &'a Path,
+    /// put before every key: `region[1].` while a region's material is checked
+    prefix: String,
 }
 
-impl Checker<'_> {
+impl<'a> Checker<'a> {
+    fn new(path: &'a Path) -> Self {
+        Checker {
+            path,
+            prefix: String::new(),
+        }
+    }
+
     fn fail<T>(&self, key: &str, message: impl Into<String>) -> Result<T> {
-        Err(case_error(self.path, key, message))
+        Err(case_error(
+            self.path,
+            format!("{}{key}", self.prefix),
+            message,
+        ))
     }
 
     /// `value` must be finite and satisfy `ok`; `allowed` says what is.
@@ -419,14 +432,39 @@ impl Case {
 
     /// The parts every model shares: material, load, time, output.
     fn common(&self, c: &Checker, profile_range: Option<f64>) -> Result<Common> {
+        let mixture = self.mixture_of(c, profile_range)?;
+        if let Some(rc) = self.geometry.rc {
+            c.positive("geometry.Rc", rc, "m")?;
+        }
+        let load = self.load_curve(c)?;
+        let t = &self.time;
+        let t_end = c.positive("time.t_end", t.t_end, "s")?;
+        if let Some(rtol) = t.rtol {
+            c.check("time.rtol", rtol, rtol > 0.0 && rtol <= 0.1, "in (0, 0.1]")?;
+        }
+        c.positive("time.atol", t.atol, "units of J")?;
+        for (i, &ot) in self.output.times.iter().enumerate() {
+            c.check(
+                &format!("output.times[{i}]"),
+                ot,
+                (0.0..=t_end).contains(&ot),
+                &format!("in [0, t_end = {t_end}] s"),
+            )?;
+        }
+        Ok(Common {
+            mixture,
+            load,
+            t_end,
+        })
+    }
+
+    /// The material: solid, fluid, mixture, conductivity and flow law.
+    fn mixture_of(&self, c: &Checker, profile_range: Option<f64>) -> Result<Mixture> {
         let solid = self.solid_law(c)?;
         let rho = c.positive("fluid.rho", self.fluid.rho, "kg/m³")?;
         let mu = c.positive("fluid.mu", self.fluid.mu, "Pa·s")?;
         let phi = self.mixture.phi_sr;
         let phi = c.check("mixture.phi_sR", phi, phi > 0.0 && phi < 1.0, "in (0, 1)")?;
-        if let Some(rc) = self.geometry.rc {
-            c.positive("geometry.Rc", rc, "m")?;
-        }
         let k = &self.conductivity;
         if k.law == ConductivityLaw::Constant && (k.m0 != 0.0 || k.m1 != 0.0) {
             return c.fail(
@@ -459,36 +497,109 @@ impl Case {
                 rho_f: rho,
             },
         };
-        let load = self.load_curve(c)?;
-        let t = &self.time;
-        let t_end = c.positive("time.t_end", t.t_end, "s")?;
-        if let Some(rtol) = t.rtol {
-            c.check("time.rtol", rtol, rtol > 0.0 && rtol <= 0.1, "in (0, 0.1]")?;
-        }
-        c.positive("time.atol", t.atol, "units of J")?;
-        for (i, &ot) in self.output.times.iter().enumerate() {
-            c.check(
-                &format!("output.times[{i}]"),
-                ot,
-                (0.0..=t_end).contains(&ot),
-                &format!("in [0, t_end = {t_end}] s"),
-            )?;
-        }
-        Ok(Common {
-            mixture: Mixture {
-                solid,
-                conductivity,
-                flow,
-                phi_sR: phi,
-            },
-            load,
-            t_end,
+        Ok(Mixture {
+            solid,
+            conductivity,
+            flow,
+            phi_sR: phi,
         })
+    }
+
+    /// The materials of the mesh's volume groups (issue 9, item 2): none
+    /// for a single-volume mesh without `[[region]]` (the top-level
+    /// material is everywhere), else one per group, each the top-level
+    /// tables with the region's own in their place.
+    fn regions_of(
+        &self,
+        c: &Checker,
+        mesh: &crate::mesh::Mesh,
+        mesh_path: &Path,
+    ) -> Result<(Vec<Region>, Vec<usize>)> {
+        let volumes: Vec<usize> = (0..mesh.groups.len())
+            .filter(|&g| mesh.groups[g].dim == 3)
+            .collect();
+        let names = || mesh.group_names(3).join(", ");
+        if self.region.is_empty() {
+            if volumes.len() > 1 {
+                return c.fail(
+                    "region",
+                    format!(
+                        "{} has {} volume groups ({}): give each its material with a \
+                         [[region]] (group = \"…\"), so that none is given another's silently",
+                        mesh_path.display(),
+                        volumes.len(),
+                        names()
+                    ),
+                );
+            }
+            return Ok((Vec::new(), Vec::new()));
+        }
+        let mut of_group: Vec<Option<usize>> = vec![None; mesh.groups.len()];
+        let mut regions = Vec::new();
+        for (i, r) in self.region.iter().enumerate() {
+            let key = format!("region[{i}].group");
+            let Some(g) = mesh.group(&r.group, 3) else {
+                return c.fail(
+                    &key,
+                    format!(
+                        "{} is not a volume group of {}; it has: {}",
+                        shown(&format!("{:?}", r.group)),
+                        mesh_path.display(),
+                        names()
+                    ),
+                );
+            };
+            if of_group[g].is_some() {
+                return c.fail(&key, format!("{:?} has a region already", r.group));
+            }
+            let mut case = self.clone();
+            if let Some(v) = &r.solid {
+                case.solid = v.clone();
+            }
+            if let Some(v) = &r.mixture {
+                case.mixture = v.clone();
+            }
+            if let Some(v) = &r.conductivity {
+                case.conductivity = v.clone();
+            }
+            if let Some(v) = &r.forchheimer {
+                case.forchheimer = Some(v.clone());
+            }
+            if let Some(f) = r.flow {
+                case.model.flow = f;
+            }
+            let rc = Checker {
+                path: c.path,
+                prefix: format!("region[{i}]."),
+            };
+            let mixture = case.mixture_of(&rc, None)?;
+            of_group[g] = Some(regions.len());
+            regions.push(Region {
+                name: r.group.clone(),
+                mixture,
+            });
+        }
+        if let Some(&g) = volumes.iter().find(|&&g| of_group[g].is_none()) {
+            return c.fail(
+                "region",
+                format!(
+                    "the volume group {:?} of {} has no [[region]]: every volume group needs one",
+                    mesh.groups[g].name,
+                    mesh_path.display()
+                ),
+            );
+        }
+        let tet_region = mesh
+            .tet_group
+            .iter()
+            .map(|&g| of_group[g].expect("every volume group has a region"))
+            .collect();
+        Ok((regions, tet_region))
     }
 
     /// Validate everything and resolve the case into the 1D solver's inputs.
     pub fn setup(&self, path: &Path) -> Result<Setup> {
-        let c = &Checker { path };
+        let c = &Checker::new(path);
         if self.model.kind != ModelKind::Confined1d {
             return c.fail("model.kind", "this is a 3D case; use setup_3d");
         }
@@ -542,7 +653,7 @@ impl Case {
     /// Keys that only the other model reads are errors, so that a case
     /// never runs with part of it silently ignored.
     fn no_keys_of_the_other_model(&self, c: &Checker) -> Result<()> {
-        let (kind, present): (&str, [(&str, bool); 4]) = match self.model.kind {
+        let (kind, present): (&str, [(&str, bool); 5]) = match self.model.kind {
             ModelKind::Confined1d => (
                 "confined-1d",
                 [
@@ -550,6 +661,7 @@ impl Case {
                     ("boundary", !self.boundary.is_empty()),
                     ("curves", !self.curves.is_empty()),
                     ("solver", self.solver.is_some()),
+                    ("region", !self.region.is_empty()),
                 ],
             ),
             ModelKind::ThreeD => (
@@ -557,6 +669,7 @@ impl Case {
                 [
                     ("discretisation", self.discretisation.is_some()),
                     ("geometry.L", self.geometry.length.is_some()),
+                    ("", false),
                     ("", false),
                     ("", false),
                 ],
@@ -582,7 +695,7 @@ impl Case {
 
     /// Validate a 3D case and read its mesh.
     pub fn setup_3d(&self, path: &Path) -> Result<Setup3d> {
-        let c = &Checker { path };
+        let c = &Checker::new(path);
         if self.model.kind != ModelKind::ThreeD {
             return c.fail("model.kind", "this is a 1D case; use setup");
         }
@@ -609,6 +722,7 @@ impl Case {
             );
         }
         let mesh = crate::mesh::read(&mesh_path)?;
+        let (regions, tet_region) = self.regions_of(c, &mesh, &mesh_path)?;
         if self.boundary.is_empty() {
             return c.fail(
                 "boundary",
@@ -881,7 +995,12 @@ impl Case {
             );
         }
         Ok(Setup3d {
-            mixture: common.mixture,
+            mixture: match regions.first() {
+                Some(r) => r.mixture.clone(),
+                None => common.mixture,
+            },
+            regions,
+            tet_region,
             load: common.load,
             curves,
             mesh,

@@ -3,6 +3,7 @@
 //! mesh with boundary conditions; `postprocess` turns a state into fields.
 
 pub mod element;
+pub mod observe;
 pub mod postprocess;
 pub mod problem;
 pub mod rigid;

@@ -139,7 +139,7 @@ impl Probes {
         let k = crate::material::kinematics::Kinematics::new(F);
         match k {
             Some(k) => {
-                let S = pb.setup.mixture.solid.evaluate(&k).S;
+                let S = pb.setup.mixture_of(e).solid.evaluate(&k).S;
                 ((F * S)[(2, 2)], k.J, p)
             }
             None => (f64::NAN, F.determinant(), p),
@@ -186,7 +186,6 @@ pub struct CellFields {
 
 pub fn cell_fields(pb: &Problem3d, x: &[f64]) -> CellFields {
     let mesh = &pb.setup.mesh;
-    let m = &pb.setup.mixture;
     let mut out = CellFields::default();
     let (mut vol, mut sf, mut sb, mut any_beta) = (0.0, 0.0, 0.0, false);
     for (e, t) in mesh.tets.iter().enumerate() {
@@ -201,6 +200,7 @@ pub fn cell_fields(pb: &Problem3d, x: &[f64]) -> CellFields {
             let H = (0..4).fold(Vector3::zeros(), |s, b| s + qp.grad_p[b] * p[b]);
             let pq: f64 = (0..4).map(|b| qp.n_p[b] * p[b]).sum();
             let w = qp.dv / ve;
+            let m = pb.setup.mixture_of(e);
             match point_state(m, F, &H, pq, &qp.x) {
                 Ok(s) => {
                     let J = s.kin.J;
@@ -263,7 +263,7 @@ pub struct PointValues {
 /// `None` if no element contains the point.
 pub fn point_values(pb: &Problem3d, x: &[f64], point: &Vector3<f64>) -> Option<PointValues> {
     let mesh = &pb.setup.mesh;
-    for t in &mesh.tets {
+    for (e, t) in mesh.tets.iter().enumerate() {
         let xs: Vec<Vector3<f64>> = t.iter().map(|&i| mesh.nodes[i]).collect();
         let (lo, hi) = xs.iter().fold(
             (
@@ -306,7 +306,7 @@ pub fn point_values(pb: &Problem3d, x: &[f64], point: &Vector3<f64>) -> Option<P
             .map(|b| l[b] * x[pb.n_u + pb.vertex_of[t[b]].expect("corner")])
             .sum();
         let k = crate::material::kinematics::Kinematics::new(F)?;
-        let S = pb.setup.mixture.solid.evaluate(&k).S;
+        let S = pb.setup.mixture_of(e).solid.evaluate(&k).S;
         return Some(PointValues {
             u: (0..10).fold(Vector3::zeros(), |s, a| s + u[a] * n[a]),
             p,

@@ -99,13 +99,45 @@ pub struct Controls {
 /// Everything the 3D solver needs, validated.
 #[derive(Clone, Debug)]
 pub struct Setup3d {
+    /// the material of a single-region case, and of the first region
+    /// otherwise (its Hm and φsR scale the error norms and messages)
     pub mixture: Mixture,
+    /// one material per physical volume group; empty: `mixture` everywhere
+    pub regions: Vec<Region>,
+    /// each tet's index into `regions` (empty with `regions`)
+    pub tet_region: Vec<usize>,
     pub load: LoadCurve,
     /// named curves for boundary values (dimensionless factors)
     pub curves: Vec<LoadCurve>,
     pub mesh: Mesh,
     pub boundaries: Vec<Boundary>,
     pub controls: Controls,
+}
+
+/// A physical volume group and its material.
+#[derive(Clone, Debug)]
+pub struct Region {
+    pub name: String,
+    pub mixture: Mixture,
+}
+
+impl Setup3d {
+    /// The material of element `e`.
+    pub fn mixture_of(&self, e: usize) -> &Mixture {
+        match self.tet_region.get(e) {
+            Some(&r) => &self.regions[r].mixture,
+            None => &self.mixture,
+        }
+    }
+
+    /// Every material of the case (one for a single-region case).
+    pub fn mixtures(&self) -> Vec<&Mixture> {
+        if self.regions.is_empty() {
+            vec![&self.mixture]
+        } else {
+            self.regions.iter().map(|r| &r.mixture).collect()
+        }
+    }
 }
 
 /// Why a Newton solve failed (the step is retried smaller).
@@ -521,7 +553,6 @@ impl Problem3d {
             (true, LinearKind::Ldlt) => Tangent::Symmetric,
         };
         let mesh = &self.setup.mesh;
-        let mixture = &self.setup.mixture;
         let mut r = vec![0.0; self.n];
         if tangent {
             self.matrix.values.iter_mut().for_each(|v| *v = 0.0);
@@ -542,7 +573,7 @@ impl Problem3d {
                     let unm1 = self.gather(x_nm1, t);
                     let p: [f64; 4] = std::array::from_fn(|b| x[self.dofs[e][30 + b]]);
                     kernel(
-                        mixture,
+                        self.setup.mixture_of(e),
                         &self.geometry[e],
                         &u,
                         &p,

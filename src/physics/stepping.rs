@@ -45,6 +45,8 @@ use crate::solver::schedule::{is_output, step_toward, stop_times, time_means};
 pub struct Row3d {
     pub row: HistoryRow,
     pub reactions: Vec<[f64; 3]>,
+    /// the per-group columns, named by `Run3d::group_labels`
+    pub groups: Vec<f64>,
     pub dt: f64,
     pub newton: usize,
 }
@@ -69,6 +71,8 @@ pub struct Run3d {
     pub wall_seconds: f64,
     /// (group name, prescribed components) of each entry of `Row3d::reactions`
     pub reaction_labels: Vec<(String, [bool; 3])>,
+    /// names of `Row3d::groups` (`<group>.u_z`, `<group>.outflow`, …)
+    pub group_labels: Vec<String>,
 }
 
 /// Called with the t = 0 row, after every accepted step with the new row,
@@ -157,6 +161,7 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook, on_step: &mut StepHook) ->
     let clock = std::time::Instant::now();
     let c = pb.setup.controls.clone();
     let probes = Probes::new(pb);
+    let observed = super::observe::GroupObservables::new(pb);
     let t_end = c.t_end;
     let stops = stop_times(&pb.setup.load.breakpoints(), &c.output_times, t_end);
     let is_output = |t: f64| is_output(&c.output_times, t, t_end);
@@ -183,6 +188,7 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook, on_step: &mut StepHook) ->
             mean_beta: f0.mean_beta,
         },
         reactions: probes.reactions(&vec![0.0; n]),
+        groups: observed.values(&x, &vec![0.0; n], 0.0),
         dt: 0.0,
         newton: 0,
     });
@@ -303,6 +309,7 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook, on_step: &mut StepHook) ->
                             mean_beta: fields.mean_beta,
                         },
                         reactions: probes.reactions(&r),
+                        groups: observed.values(&xt, &r, history_coeffs.dt_eff),
                         dt: hs,
                         newton: its,
                     });
@@ -373,6 +380,7 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook, on_step: &mut StepHook) ->
         stats,
         failure,
         wall_seconds: clock.elapsed().as_secs_f64(),
+        group_labels: observed.labels(),
         reaction_labels: probes
             .reaction_groups
             .iter()

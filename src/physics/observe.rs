@@ -1,0 +1,153 @@
+//! History columns for every surface group (issue 9, item 5): the mean
+//! displacement, its normal part, and for drained groups the fluid volume
+//! leaving per second.
+//!
+//! DESIGN: the means are reference-area integrals over the P2 faces, done
+//! once into per-node weights, so a row costs a dot product per group. The
+//! outflow of a drained group is −Σ R_p / Δt_eff over its prescribed
+//! pressure vertices, the discrete mass balance the top's outflow uses; a
+//! vertex where two drained groups meet is counted in the first of them
+//! only, so the groups' outflows add up to the whole.
+
+use super::problem::{Boundary, Problem3d};
+use crate::fe::basis::tri_p2;
+use crate::fe::quadrature::tri_degree4;
+use nalgebra::{Matrix3x2, Vector3};
+
+struct GroupWeights {
+    name: String,
+    /// (node, ∫ N_a dA / A, ∫ N_a n dA / A) with n the reference outward normal
+    weights: Vec<(usize, f64, Vector3<f64>)>,
+    /// prescribed p unknowns counted for this group's outflow; `None`
+    /// when the group has no pressure condition
+    drained: Option<Vec<usize>>,
+}
+
+pub struct GroupObservables {
+    groups: Vec<GroupWeights>,
+}
+
+impl GroupObservables {
+    pub fn new(pb: &Problem3d) -> Self {
+        let mesh = &pb.setup.mesh;
+        let (tq, tw) = tri_degree4();
+        let mut claimed = vec![false; pb.n];
+        let mut owner: std::collections::HashMap<[usize; 3], usize> = Default::default();
+        for (e, t) in mesh.tets.iter().enumerate() {
+            for face in [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]] {
+                let mut key = [t[face[0]], t[face[1]], t[face[2]]];
+                key.sort_unstable();
+                owner.insert(key, e);
+            }
+        }
+        let mut groups = Vec::new();
+        for (g, group) in mesh.groups.iter().enumerate() {
+            if group.dim != 2 {
+                continue;
+            }
+            let mut acc: std::collections::BTreeMap<usize, (f64, Vector3<f64>)> =
+                Default::default();
+            let mut area = 0.0;
+            for f in mesh.faces.iter().filter(|f| f.group == g) {
+                let x: [Vector3<f64>; 6] = std::array::from_fn(|a| mesh.nodes[f.nodes[a]]);
+                // gmsh orients boundary faces either way: outward is away
+                // from the tet that owns the face.
+                let mut key = [f.nodes[0], f.nodes[1], f.nodes[2]];
+                key.sort_unstable();
+                let sign = owner.get(&key).map_or(1.0, |&e| {
+                    let t = &mesh.tets[e];
+                    let inside = (0..4).map(|a| mesh.nodes[t[a]]).sum::<Vector3<f64>>() / 4.0;
+                    let centre = (x[0] + x[1] + x[2]) / 3.0;
+                    let normal = (x[1] - x[0]).cross(&(x[2] - x[0]));
+                    if normal.dot(&(centre - inside)) < 0.0 {
+                        -1.0
+                    } else {
+                        1.0
+                    }
+                });
+                for (s, w) in tq.iter().zip(&tw) {
+                    let (n, d) = tri_p2(s);
+                    let mut jac = Matrix3x2::zeros();
+                    for a in 0..6 {
+                        jac += x[a] * d[a].transpose();
+                    }
+                    let da_vec = jac.column(0).cross(&jac.column(1)) * (*w * sign);
+                    let da = da_vec.norm();
+                    area += da;
+                    for a in 0..6 {
+                        let e = acc.entry(f.nodes[a]).or_insert((0.0, Vector3::zeros()));
+                        e.0 += n[a] * da;
+                        e.1 += da_vec * n[a];
+                    }
+                }
+            }
+            let a = area.max(f64::MIN_POSITIVE);
+            let weights = acc
+                .into_iter()
+                .map(|(node, (w, nv))| (node, w / a, nv / a))
+                .collect();
+            let has_pressure = pb
+                .setup
+                .boundaries
+                .iter()
+                .any(|b| matches!(b, Boundary::Pressure { group, .. } if *group == g));
+            let drained = has_pressure.then(|| {
+                let mut rows = Vec::new();
+                for node in mesh.group_nodes(g) {
+                    if let Some(v) = pb.vertex_of[node] {
+                        let i = pb.n_u + v;
+                        if pb.fixed[i].is_some() && !claimed[i] {
+                            claimed[i] = true;
+                            rows.push(i);
+                        }
+                    }
+                }
+                rows
+            });
+            groups.push(GroupWeights {
+                name: group.name.clone(),
+                weights,
+                drained,
+            });
+        }
+        Self { groups }
+    }
+
+    /// The column names, in the order of [`GroupObservables::values`].
+    pub fn labels(&self) -> Vec<String> {
+        let mut l = Vec::new();
+        for g in &self.groups {
+            for c in ["u_x", "u_y", "u_z", "u_n"] {
+                l.push(format!("{}.{c}", g.name));
+            }
+            if g.drained.is_some() {
+                l.push(format!("{}.outflow", g.name));
+            }
+        }
+        l
+    }
+
+    /// Mean displacement (m) and normal displacement (m, outward positive)
+    /// of every group, and the outflow (m³/s) of drained ones, at state `x`
+    /// with residual `r` (`dt_eff` = 0: no outflow yet, reported as 0).
+    pub fn values(&self, x: &[f64], r: &[f64], dt_eff: f64) -> Vec<f64> {
+        let mut v = Vec::new();
+        for g in &self.groups {
+            let (mut u, mut un) = (Vector3::zeros(), 0.0);
+            for (node, w, nv) in &g.weights {
+                let ui = Vector3::new(x[3 * node], x[3 * node + 1], x[3 * node + 2]);
+                u += ui * *w;
+                un += nv.dot(&ui);
+            }
+            v.extend([u.x, u.y, u.z, un]);
+            if let Some(rows) = &g.drained {
+                v.push(if dt_eff > 0.0 {
+                    -rows.iter().map(|&i| r[i]).sum::<f64>() / dt_eff
+                } else {
+                    0.0
+                });
+            }
+        }
+        v
+    }
+}

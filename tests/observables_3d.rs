@@ -1,0 +1,66 @@
+//! Per-group history columns (issue 9, item 5): `<group>.u_x|u_y|u_z|u_n`
+//! for every surface group and `<group>.outflow` (m³/s) for drained ones.
+//! On the confined cylinder they must agree with the paper's columns,
+//! which are computed independently (Probes): top.u_z is the top's mean
+//! u_z, and top.outflow the top's outflow velocity times its area.
+
+mod common;
+use common::scratch_dir;
+
+#[test]
+fn group_columns_agree_with_the_paper_columns() {
+    let out = scratch_dir("observables");
+    let (code, err, _) = common::run_cli(&[
+        "run",
+        "cases/paper/cylinder_confined.toml",
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+        "--set",
+        "mesh.file=\"../../meshes/cylinder_coarse.msh\"",
+        "--set",
+        "time.t_end=20",
+        "--set",
+        "output.times=[]",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let text = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    let col = |n: &str| {
+        head.iter()
+            .position(|h| h == n)
+            .unwrap_or_else(|| panic!("no column {n} in {head:?}"))
+    };
+    // The top's P2 area on the graded mesh; the coarse one's is within the
+    // 1e-3 bound below (both are polygons of the same circle).
+    let area = 19.6197e-6;
+    let mut rows = 0;
+    for l in lines.skip(1) {
+        let v: Vec<f64> = l
+            .split(',')
+            .map(|x| x.parse().unwrap_or(f64::NAN))
+            .collect();
+        let u_top = v[col("top_displacement")];
+        // The same quadrature of the same field: to round-off.
+        assert!((v[col("top.u_z")] - u_top).abs() <= 1e-12 * u_top.abs());
+        // The top's outward normal is +z.
+        assert!((v[col("top.u_n")] - u_top).abs() <= 1e-9 * u_top.abs());
+        // The lateral wall holds u_x = u_y = 0: no normal motion.
+        assert!(v[col("lateral.u_n")].abs() <= 1e-12 * u_top.abs());
+        assert_eq!(v[col("bottom.u_z")], 0.0);
+        // m³/s against (m/s) × area: the area is known to 4 digits here.
+        let q = v[col("top_outflow")] * area;
+        assert!(
+            (v[col("top.outflow")] - q).abs() <= 1e-3 * q.abs(),
+            "{} {q}",
+            v[col("top.outflow")]
+        );
+        rows += 1;
+    }
+    assert!(rows > 10);
+    assert!(
+        !head.iter().any(|h| h == "lateral.outflow"),
+        "the wall is not drained"
+    );
+}

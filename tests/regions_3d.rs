@@ -1,0 +1,166 @@
+//! Regions (issue 9, item 2): one material per physical volume group.
+//! Cartilage bonded to a stiff bone layer, in confined compression: once
+//! drained, each layer sits at the uniform strain its own solid gives under
+//! the load, so the top moves by (J_c − 1) L_c + (J_b − 1) L_b. A single
+//! material would give one J for both.
+
+mod common;
+use biphasic::material::HolmesMow;
+use common::scratch_dir;
+
+fn case(regions: &str) -> std::path::PathBuf {
+    let mesh = std::fs::canonicalize("meshes/bilayer_column.msh").unwrap();
+    let text = format!(
+        r#"
+[model]
+kind = "3d"
+flow = "darcy"
+
+[mesh]
+file = {mesh:?}
+
+[solid]
+law = "holmes-mow"
+Hm = 0.407e6
+b = 1.105
+nu = 0.0
+
+[mixture]
+phi_sR = 0.2
+
+[conductivity]
+law = "holmes-mow"
+k0R = 1e-12
+m0 = 0.0848
+m1 = 4.638
+
+[geometry]
+
+[load]
+kind = "ramp-hold"
+traction = -1e5
+t_ramp = 1.0
+
+[time]
+t_end = 100.0
+rtol = 1e-4
+
+[[boundary]]
+group = "bottom"
+kind = "displacement"
+components = ["x", "y", "z"]
+
+[[boundary]]
+group = "sides"
+kind = "displacement"
+components = ["x", "y"]
+
+[[boundary]]
+group = "top"
+kind = "pressure"
+
+[[boundary]]
+group = "top"
+kind = "follower-pressure"
+{regions}"#
+    );
+    let dir = scratch_dir(&format!("regions-{}", regions.len()));
+    let path = dir.join("case.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+const BONE: &str = r#"
+[[region]]
+group = "cartilage"
+
+[[region]]
+group = "bone"
+solid = { law = "holmes-mow", Hm = 0.4e9, b = 1.105, nu = 0.0 }
+conductivity = { law = "constant", k0R = 1e-15 }
+"#;
+
+/// The root of Psc(J) = T for a Holmes–Mow solid [45].
+fn drained_j(hm: f64, traction: f64) -> f64 {
+    let s = HolmesMow::from_hm_nu(hm, 0.0, 1.105);
+    let (mut lo, mut hi) = (0.2 + 1e-9, 1.0);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if s.uniaxial_stress(mid).0 < traction {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+#[test]
+fn cartilage_on_bone_drains_to_each_layers_own_strain() {
+    let out = scratch_dir("regions-run");
+    let path = case(BONE);
+    let (code, err, _) = common::run_cli(&[
+        "run",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let text = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    let head: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let last: Vec<f64> = text
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap_or(f64::NAN))
+        .collect();
+    let u_top = last[head.iter().position(|h| *h == "top_displacement").unwrap()];
+    let (jc, jb) = (drained_j(0.407e6, -1e5), drained_j(0.4e9, -1e5));
+    let expected = (jc - 1.0) * 1.5e-3 + (jb - 1.0) * 0.5e-3;
+    // Consolidation is over by e^(−20) at 100 s, and the drained field
+    // (uniform strain per layer) is exact in P2. Measured 1e-11; 1e-6
+    // leaves room for another machine's rounding and step sequence.
+    assert!(
+        (u_top - expected).abs() < 1e-6 * expected.abs(),
+        "u_top {u_top:e} m against {expected:e} (J cartilage {jc}, bone {jb})"
+    );
+    // The bone barely moves: one material for both would give 4/3 of the
+    // cartilage's displacement, 33% more.
+    assert!((jb - 1.0).abs() < 3e-4);
+}
+
+#[test]
+fn every_volume_group_needs_its_region() {
+    let check = |regions: &str| {
+        let path = case(regions);
+        let (code, err, _) = common::run_cli(&["check", path.to_str().unwrap()]);
+        (code, err)
+    };
+    // No regions on a two-volume mesh: one material would be given to both.
+    let (code, err) = check("");
+    assert_eq!(code, Some(3));
+    assert!(
+        err.contains("region: ") && err.contains("2 volume groups (bone, cartilage)"),
+        "{err}"
+    );
+    // A region missing.
+    let (code, err) = check("\n[[region]]\ngroup = \"cartilage\"\n");
+    assert_eq!(code, Some(3));
+    assert!(
+        err.contains("the volume group \"bone\"") && err.contains("has no [[region]]"),
+        "{err}"
+    );
+    // A group that is not there, listing the ones that are.
+    let (code, err) = check("\n[[region]]\ngroup = \"cartilage\"\n[[region]]\ngroup = \"bonez\"\n");
+    assert_eq!(code, Some(3));
+    assert!(
+        err.contains("region[1].group: \"bonez\" is not a volume group"),
+        "{err}"
+    );
+    // A region's own key is named with its index.
+    let (code, err) = check(&BONE.replace("Hm = 0.4e9", "Hm = -1.0"));
+    assert_eq!(code, Some(3));
+    assert!(err.contains("region[1].solid.Hm"), "{err}");
+}
