@@ -96,21 +96,8 @@ fn a_total_force_is_that_force_whatever_the_area() {
     // differs from π Rc²).
     let path = case_with(
         "force-case",
-        r#"
-[[boundary]]
-group = "bottom"
-kind = "displacement"
-components = ["x", "y", "z"]
-
-[[boundary]]
-group = "lateral"
-kind = "displacement"
-components = ["x", "y"]
-
-[[boundary]]
-group = "top"
-kind = "pressure"
-
+        &(common::confined_boundaries("lateral")
+            + r#"
 [[boundary]]
 group = "top"
 kind = "force"
@@ -121,7 +108,7 @@ curve = "ramp"
 [curves.ramp]
 kind = "ramp-hold"
 t_ramp = 10.0
-"#,
+"#),
     );
     let out = scratch_dir("force-3d");
     let (code, err, _) = common::run_cli(&[

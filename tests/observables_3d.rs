@@ -10,19 +10,7 @@ use common::scratch_dir;
 #[test]
 fn group_columns_agree_with_the_paper_columns() {
     let out = scratch_dir("observables");
-    let (code, err, _) = common::run_cli(&[
-        "run",
-        "cases/paper/cylinder_confined.toml",
-        "--out",
-        out.to_str().unwrap(),
-        "-q",
-        "--set",
-        "mesh.file=\"../../meshes/cylinder_coarse.msh\"",
-        "--set",
-        "time.t_end=20",
-        "--set",
-        "output.times=[]",
-    ]);
+    let (code, err, _) = common::run_coarse_cylinder(&out, &["time.t_end=20", "output.times=[]"]);
     assert_eq!(code, Some(0), "{err}");
     let text = std::fs::read_to_string(out.join("history.csv")).unwrap();
     let mut lines = text.lines();

@@ -45,24 +45,12 @@ t_ramp = 1.0
 t_end = 100.0
 rtol = 1e-4
 
-[[boundary]]
-group = "bottom"
-kind = "displacement"
-components = ["x", "y", "z"]
-
-[[boundary]]
-group = "sides"
-kind = "displacement"
-components = ["x", "y"]
-
-[[boundary]]
-group = "top"
-kind = "pressure"
-
+{boundaries}
 [[boundary]]
 group = "top"
 kind = "follower-pressure"
-{regions}"#
+{regions}"#,
+        boundaries = common::confined_boundaries("sides")
     );
     let dir = scratch_dir(&format!("regions-{}", regions.len()));
     let path = dir.join("case.toml");

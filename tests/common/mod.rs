@@ -172,3 +172,44 @@ impl Rng {
         (self.next() % n.max(1) as u64) as usize
     }
 }
+
+/// The `[[boundary]]` tables of confined compression: `bottom` clamped,
+/// the side wall `wall` held in x and y, `top` drained; the load on the
+/// top is the caller's.
+pub fn confined_boundaries(wall: &str) -> String {
+    format!(
+        r#"
+[[boundary]]
+group = "bottom"
+kind = "displacement"
+components = ["x", "y", "z"]
+
+[[boundary]]
+group = "{wall}"
+kind = "displacement"
+components = ["x", "y"]
+
+[[boundary]]
+group = "top"
+kind = "pressure"
+"#
+    )
+}
+
+/// `biphasic run` of the shipped cylinder case on the coarse mesh into
+/// `out`, quietly, with more `--set KEY=VALUE` overrides.
+pub fn run_coarse_cylinder(out: &Path, set: &[&str]) -> (Option<i32>, String, f64) {
+    let mut args = vec![
+        "run",
+        "cases/paper/cylinder_confined.toml",
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+        "--set",
+        "mesh.file=\"../../meshes/cylinder_coarse.msh\"",
+    ];
+    for s in set {
+        args.extend(["--set", s]);
+    }
+    run_cli(&args)
+}
