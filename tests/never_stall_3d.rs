@@ -13,17 +13,7 @@ fn overload_ends_with_a_compaction_named_by_element_position_and_load() {
     // "numeric LDLᵀ: ZeroPivot { index: 1817 }". The coarse mesh keeps the
     // test short; the failure is the same on every mesh.
     let out = scratch_dir("overload-3d");
-    let (code, err, seconds) = run(&[
-        "run",
-        "cases/paper/cylinder_confined.toml",
-        "--out",
-        out.to_str().unwrap(),
-        "-q",
-        "--set",
-        "mesh.file=\"../../meshes/cylinder_coarse.msh\"",
-        "--set",
-        "load.gamma=1000.0",
-    ]);
+    let (code, err, seconds) = common::run_coarse_cylinder(&out, &["load.gamma=1000.0"]);
     assert_eq!(code, Some(1), "{err}");
     for needle in [
         "compaction at t = ",
