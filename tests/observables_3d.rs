@@ -52,3 +52,31 @@ fn group_columns_agree_with_the_paper_columns() {
         "the wall is not drained"
     );
 }
+
+#[test]
+fn output_groups_selects_the_group_columns() {
+    let out = scratch_dir("observables-selected");
+    let (code, err, _) = common::run_coarse_cylinder(
+        &out,
+        &["time.t_end=1", "output.times=[]", "output.groups=[\"top\"]"],
+    );
+    assert_eq!(code, Some(0), "{err}");
+    let text = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    let head = text.lines().next().unwrap();
+    assert!(
+        head.ends_with(",top.u_x,top.u_y,top.u_z,top.u_n,top.outflow"),
+        "{head}"
+    );
+    assert!(
+        !head.contains("bottom.u_") && !head.contains("lateral.u_"),
+        "{head}"
+    );
+    // A name that is not a surface group is refused, listing the groups.
+    let (code, err, _) = common::run_coarse_cylinder(&out, &["output.groups=[\"tops\"]"]);
+    assert_eq!(code, Some(3));
+    assert!(
+        err.contains("output.groups[0]: \"tops\" is not a surface group")
+            && err.contains("it has: bottom, lateral, top"),
+        "{err}"
+    );
+}

@@ -238,6 +238,10 @@ pub struct Output {
     /// times (s) at which profiles are written; each one is stepped onto
     #[serde(default)]
     pub times: Vec<f64>,
+    /// 3D: the surface groups whose `<group>.*` columns history.csv gets
+    /// (default: every surface group)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub groups: Option<Vec<String>>,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize)]

@@ -430,6 +430,36 @@ impl Case {
         Ok(())
     }
 
+    /// `output.groups` as group indices (`None`: every surface group).
+    fn output_groups(
+        &self,
+        c: &Checker,
+        mesh: &crate::mesh::Mesh,
+        mesh_path: &Path,
+    ) -> Result<Option<Vec<usize>>> {
+        let Some(names) = &self.output.groups else {
+            return Ok(None);
+        };
+        let mut out = Vec::new();
+        for (i, n) in names.iter().enumerate() {
+            match mesh.group(n, 2) {
+                Some(g) => out.push(g),
+                None => {
+                    return c.fail(
+                        &format!("output.groups[{i}]"),
+                        format!(
+                            "{} is not a surface group of {}; it has: {}",
+                            shown(&format!("{n:?}")),
+                            mesh_path.display(),
+                            mesh.group_names(2).join(", ")
+                        ),
+                    )
+                }
+            }
+        }
+        Ok(Some(out))
+    }
+
     /// The parts every model shares: material, load, time, output.
     fn common(&self, c: &Checker, profile_range: Option<f64>) -> Result<Common> {
         let mixture = self.mixture_of(c, profile_range)?;
@@ -653,7 +683,7 @@ impl Case {
     /// Keys that only the other model reads are errors, so that a case
     /// never runs with part of it silently ignored.
     fn no_keys_of_the_other_model(&self, c: &Checker) -> Result<()> {
-        let (kind, present): (&str, [(&str, bool); 5]) = match self.model.kind {
+        let (kind, present): (&str, [(&str, bool); 6]) = match self.model.kind {
             ModelKind::Confined1d => (
                 "confined-1d",
                 [
@@ -662,6 +692,7 @@ impl Case {
                     ("curves", !self.curves.is_empty()),
                     ("solver", self.solver.is_some()),
                     ("region", !self.region.is_empty()),
+                    ("output.groups", self.output.groups.is_some()),
                 ],
             ),
             ModelKind::ThreeD => (
@@ -669,6 +700,7 @@ impl Case {
                 [
                     ("discretisation", self.discretisation.is_some()),
                     ("geometry.L", self.geometry.length.is_some()),
+                    ("", false),
                     ("", false),
                     ("", false),
                     ("", false),
@@ -994,6 +1026,7 @@ impl Case {
                 format!("{max_newton} is out of range: must be in [1, 100]"),
             );
         }
+        let output_groups = self.output_groups(c, &mesh, &mesh_path)?;
         Ok(Setup3d {
             mixture: match regions.first() {
                 Some(r) => r.mixture.clone(),
@@ -1019,6 +1052,7 @@ impl Case {
                     d => return c.fail("solver.quadrature_degree", format!("{d}: must be 5 or 7")),
                 },
                 output_times: self.output.times.clone(),
+                output_groups,
             },
         })
     }

@@ -45,6 +45,10 @@ impl GroupObservables {
             if group.dim != 2 {
                 continue;
             }
+            let listed = pb.setup.controls.output_groups.as_ref();
+            if listed.is_some_and(|l| !l.contains(&g)) {
+                continue;
+            }
             let mut acc: std::collections::BTreeMap<usize, (f64, Vector3<f64>)> =
                 Default::default();
             let mut area = 0.0;

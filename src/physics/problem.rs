@@ -94,6 +94,8 @@ pub struct Controls {
     /// exact degree of the tet quadrature: 5 (14 points) or 7 (125)
     pub quadrature_degree: usize,
     pub output_times: Vec<f64>,
+    /// surface groups with `<group>.*` history columns; `None`: all
+    pub output_groups: Option<Vec<usize>>,
 }
 
 /// Everything the 3D solver needs, validated.
