@@ -27,6 +27,8 @@ MESHES = [
     ("square_column.geo", "square_column.msh", {"h": 0.5e-3}, False),
     # two regions (issue 9): cartilage bonded to bone
     ("bilayer_column.geo", "bilayer_column.msh", {"h": 0.25e-3}, False),
+    # a physical point and curve to hold a free sample (issue 9)
+    ("held_column.geo", "held_column.msh", {"h": 0.4e-3}, False),
 ]
 
 

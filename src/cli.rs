@@ -687,21 +687,17 @@ fn mesh_info(path: &Path) -> Result<()> {
         m.faces.len()
     );
     for (i, g) in m.groups.iter().enumerate() {
-        let count = if g.dim == 3 {
-            m.tet_group.iter().filter(|&&x| x == i).count()
-        } else {
-            m.faces.iter().filter(|f| f.group == i).count()
+        let (count, what) = match g.dim {
+            3 => (
+                m.tet_group.iter().filter(|&&x| x == i).count(),
+                "tetrahedra",
+            ),
+            2 => (m.faces.iter().filter(|f| f.group == i).count(), "triangles"),
+            _ => (m.group_nodes(i).len(), "nodes"),
         };
         println!(
-            "  group {:<12} dim {} tag {:>3}: {count} {}",
-            g.name,
-            g.dim,
-            g.tag,
-            if g.dim == 3 {
-                "tetrahedra"
-            } else {
-                "triangles"
-            }
+            "  group {:<12} dim {} tag {:>3}: {count} {what}",
+            g.name, g.dim, g.tag
         );
     }
     println!(

@@ -110,6 +110,12 @@ pub fn describe_3d(loaded: &LoadedCase, s: &Setup3d) -> Lines {
                 g.name,
                 m.tet_group.iter().filter(|&&t| t == gi).count()
             ),
+            0 | 1 => format!(
+                "\"{}\": {}, {} nodes",
+                g.name,
+                if g.dim == 0 { "point" } else { "curve" },
+                m.group_nodes(gi).len()
+            ),
             _ => format!(
                 "\"{}\": surface, {} faces, {}",
                 g.name,

@@ -771,11 +771,31 @@ impl Case {
         let mut boundaries = Vec::new();
         for (i, b) in self.boundary.iter().enumerate() {
             let key = |k: &str| format!("boundary[{i}].{k}");
-            let Some(group) = mesh.group(&b.group, 2) else {
+            // Displacements may hold physical curves and points too (a
+            // point or an edge is how a free body is held without stiffening it).
+            let lower = |d| {
+                if b.kind == BoundaryKind::Displacement {
+                    mesh.group(&b.group, d)
+                } else {
+                    None
+                }
+            };
+            let Some(group) = mesh
+                .group(&b.group, 2)
+                .or_else(|| lower(1))
+                .or_else(|| lower(0))
+            else {
+                let mut others = String::new();
+                for (d, what) in [(1, "curves"), (0, "points")] {
+                    let names = mesh.group_names(d);
+                    if !names.is_empty() {
+                        others += &format!("; {what}: {}", names.join(", "));
+                    }
+                }
                 return c.fail(
                     &key("group"),
                     format!(
-                        "{} is not a surface group of {}; it has: {}",
+                        "{} is not a surface group of {}; it has: {}{others}",
                         shown(&format!("{:?}", b.group)),
                         mesh_path.display(),
                         mesh.group_names(2).join(", ")
@@ -993,9 +1013,9 @@ impl Case {
                 format!(
                     "the displacement boundaries leave rigid-body motion free ({}): the \
                      solid could move without deforming, and no solve can fix its position. \
-                     Hold it with displacement components on a group, e.g. a bottom platen \
-                     with components = [\"z\"] plus the lateral motions of a symmetry \
-                     plane, or components = [\"x\", \"y\", \"z\"] on a bonded face",
+                     Hold it with displacement components: components = [\"x\", \"y\", \"z\"] \
+                     on a bonded face, or, for a free sample on a platen, u_x and u_y at a \
+                     physical point and u_y along a physical curve through it",
                     free.join(", ")
                 ),
             );

@@ -47,6 +47,8 @@ struct Raw {
     /// (gmsh id, node tags, physical tag, order)
     tets: Vec<(u64, Vec<u64>, i64)>,
     tris: Vec<(Vec<u64>, i64)>,
+    /// points and line segments of physical points and curves: (dim, node tags, physical tag)
+    low: Vec<(usize, Vec<u64>, i64)>,
     names: HashMap<(usize, i64), String>,
 }
 
@@ -208,6 +210,16 @@ fn read_v4(bytes: &[u8], path: &Path) -> Result<Raw> {
         .entities
         .ok_or_else(|| mesh_error(path, "no $Entities section (physical groups are needed)"))?;
     let mut physical: HashMap<(i32, i32), i64> = HashMap::new();
+    for p in &entities.points {
+        if let Some(&t) = p.physical_tags.first() {
+            physical.insert((0, p.tag), t as i64);
+        }
+    }
+    for c in &entities.curves {
+        if let Some(&t) = c.physical_tags.first() {
+            physical.insert((1, c.tag), t as i64);
+        }
+    }
     for s in &entities.surfaces {
         if let Some(&p) = s.physical_tags.first() {
             physical.insert((2, s.tag), p as i64);
@@ -224,11 +236,11 @@ fn read_v4(bytes: &[u8], path: &Path) -> Result<Raw> {
         .ok_or_else(|| mesh_error(path, "no $Elements section"))?;
     for block in &elements.element_blocks {
         let dim = block.entity_dim;
-        if dim < 2 {
-            continue;
-        }
         let t = block.element_type as i64;
         let phys = physical.get(&(dim, block.entity_tag)).copied().unwrap_or(0);
+        if dim < 2 && phys == 0 {
+            continue; // a point or curve of no physical group
+        }
         for e in &block.elements {
             push_element(
                 &mut raw,
@@ -259,6 +271,8 @@ fn push_element(
         (3, _) | (2, _) => {
             return Err(mesh_error(path, format!("element {id} is a {} (gmsh type {t}); only 4- and 10-node tetrahedra and 3- and 6-node triangles are supported", element_name(t))));
         }
+        // Physical points and curves, for displacement constraints.
+        (0, 15) | (1, 1) | (1, 8) if phys != 0 => raw.low.push((dim, nodes, phys)),
         _ => {}
     }
     Ok(())
@@ -378,6 +392,7 @@ fn read_v2(bytes: &[u8], path: &Path) -> Result<Raw> {
                     let dim = match t {
                         4 | 5 | 6 | 7 | 11 | 12 | 13 | 14 | 17 => 3,
                         2 | 3 | 9 | 10 | 16 => 2,
+                        1 | 8 => 1,
                         _ => 0,
                     };
                     push_element(&mut raw, path, dim, t, id, nodes, phys)?;
@@ -473,12 +488,40 @@ fn build(raw: Raw, path: &Path) -> Result<Mesh> {
             }
         }
     }
+    let mut low: Vec<(usize, Vec<usize>)> = Vec::new();
+    for (dim, nodes, phys) in &raw.low {
+        let idx: Vec<usize> = nodes
+            .iter()
+            .map(|&t| index(t, "a physical point or curve"))
+            .collect::<Result<_>>()?;
+        low.push((group_of(*dim, *phys), idx));
+    }
     mesh.groups = groups;
     if linear {
         upgrade_to_p2(&mut mesh, &corner_tets, &corner_tris);
     } else if !corner_tris.is_empty() {
         return Err(mesh_error(path, "10-node tetrahedra with 3-node boundary triangles: save the mesh with Mesh.ElementOrder = 2 throughout"));
     }
+    // A 2-node segment of an upgraded mesh takes its edge's new midpoint,
+    // so a constrained curve holds every node along it.
+    let mut mid: HashMap<(usize, usize), usize> = HashMap::new();
+    for t in &mesh.tets {
+        for (e, &(a, b)) in crate::mesh::TET_EDGES.iter().enumerate() {
+            mid.insert((t[a].min(t[b]), t[a].max(t[b])), t[4 + e]);
+        }
+    }
+    for (g, mut idx) in low {
+        if idx.len() == 2 {
+            if let Some(&m) = mid.get(&(idx[0].min(idx[1]), idx[0].max(idx[1]))) {
+                idx.push(m);
+            }
+        }
+        for n in idx {
+            mesh.low.push((g, n));
+        }
+    }
+    mesh.low.sort_unstable();
+    mesh.low.dedup();
     super::topology::check_elements(&mesh).map_err(|m| mesh_error(path, m))?;
     Ok(mesh)
 }

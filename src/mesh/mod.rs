@@ -48,6 +48,8 @@ pub struct Mesh {
     pub groups: Vec<Group>,
     /// true when the file had 4-node tets and edge nodes were added
     pub upgraded: bool,
+    /// (group, node) of the physical points and curves, sorted
+    pub low: Vec<(usize, usize)>,
 }
 
 impl Mesh {
@@ -67,8 +69,17 @@ impl Mesh {
             .collect()
     }
 
-    /// Nodes on the faces of a surface group, sorted, without repeats.
+    /// Nodes of a group, sorted, without repeats: on the faces of a surface
+    /// group, on a physical curve or at a physical point.
     pub fn group_nodes(&self, group: usize) -> Vec<usize> {
+        if self.groups[group].dim < 2 {
+            return self
+                .low
+                .iter()
+                .filter(|(g, _)| *g == group)
+                .map(|&(_, n)| n)
+                .collect();
+        }
         let mut v: Vec<usize> = self
             .faces
             .iter()
