@@ -18,6 +18,9 @@ pub struct Probes {
     top_p: Vec<usize>,
     /// the corner nearest the centroid of "bottom", and an element holding it
     bottom: Option<(usize, usize, usize)>,
+    /// the degree-4 points of the faces of "bottom": (the tet behind the
+    /// face, the point's tet coordinates ξ, its reference dA / A)
+    bottom_points: Vec<(usize, Vector3<f64>, f64)>,
     /// (group name, node list with which components are prescribed)
     pub reaction_groups: Vec<(String, Vec<usize>, [bool; 3])>,
 }
@@ -82,6 +85,49 @@ impl Probes {
                 .find_map(|(e, t)| t[..4].iter().position(|&x| x == node).map(|l| (e, l)))?;
             Some((node, e, local))
         });
+        let mut bottom_points = Vec::new();
+        if let Some(g) = mesh.group("bottom", 2) {
+            let mut tets_of: std::collections::HashMap<usize, Vec<usize>> = Default::default();
+            for (e, t) in mesh.tets.iter().enumerate() {
+                for &c in &t[..4] {
+                    tets_of.entry(c).or_default().push(e);
+                }
+            }
+            let (tq, tw) = tri_degree4();
+            let mut area = 0.0;
+            for f in mesh.faces.iter().filter(|f| f.group == g) {
+                let Some(&e) = tets_of.get(&f.nodes[0]).and_then(|es| {
+                    es.iter()
+                        .find(|&&e| f.nodes[..3].iter().all(|c| mesh.tets[e][..4].contains(c)))
+                }) else {
+                    continue;
+                };
+                let local: [usize; 3] = std::array::from_fn(|i| {
+                    mesh.tets[e][..4]
+                        .iter()
+                        .position(|&c| c == f.nodes[i])
+                        .expect("corner")
+                });
+                let x: [Vector3<f64>; 6] = std::array::from_fn(|a| mesh.nodes[f.nodes[a]]);
+                for (s, w) in tq.iter().zip(&tw) {
+                    let (_, d) = tri_p2(s);
+                    let mut jac = Matrix3x2::zeros();
+                    for a in 0..6 {
+                        jac += x[a] * d[a].transpose();
+                    }
+                    let da = jac.column(0).cross(&jac.column(1)).norm() * w;
+                    area += da;
+                    let mut l = [0.0; 4];
+                    l[local[0]] = 1.0 - s.x - s.y;
+                    l[local[1]] = s.x;
+                    l[local[2]] = s.y;
+                    bottom_points.push((e, Vector3::new(l[1], l[2], l[3]), da));
+                }
+            }
+            for b in &mut bottom_points {
+                b.2 /= area;
+            }
+        }
         let mut reaction_groups = Vec::new();
         for b in &pb.setup.boundaries {
             if let super::problem::Boundary::Displacement {
@@ -100,6 +146,7 @@ impl Probes {
             top_area,
             top_p,
             bottom,
+            bottom_points,
             reaction_groups,
         }
     }
@@ -121,8 +168,61 @@ impl Probes {
         -self.top_p.iter().map(|&i| r[i]).sum::<f64>() / dt_eff / self.top_area
     }
 
-    /// `(Psc_zZ, J, p)` at the bottom centre.
+    /// `(Psc_zZ, J, p)` on "bottom": means over the face (reference area),
+    /// or at the corner nearest its centre if the group has no faces.
+    ///
+    /// DESIGN: why a mean and not the centre node. In confined compression
+    /// the exact fields are uniform across the section, but the discrete
+    /// ones are not: on the extruded meshes every prism is cut into three
+    /// tets, so a corner's P1 test function ψ_a carries a storage weight
+    /// ∫ψ_a (J − J_hist) dV [36a] that depends on whether it lies in one,
+    /// two or three of those tets (at the bottom face: 1/12, 2/12 or 3/12
+    /// of the prism's volume, against 2/12 in 1D), while its flux weight is
+    /// the 2D area of its hat function. The pressure answers with a lateral
+    /// ripple: on the default mesh p(Z = 0, 20 s) ranged over 2.2% of
+    /// itself across the bottom (Darcy, γ = 0.2 kg), and the centre node
+    /// was 0.47% off, converging only at first order in the layer thickness
+    /// (12/24/48 layers: 1.10/0.54/0.26% at 50 s). The ripple sums to zero
+    /// over a level (the weights of a prism's corners add up to the 1D
+    /// ones), so the face means converge at second order and are 5–7×
+    /// closer to the converged 1D column (README, *3D verification*).
+    /// `top_displacement` is an area mean for the same reason.
     pub fn bottom(&self, pb: &Problem3d, x: &[f64]) -> (f64, f64, f64) {
+        if self.bottom_points.is_empty() {
+            return self.bottom_corner(pb, x);
+        }
+        let mesh = &pb.setup.mesh;
+        let (mut psc, mut jm, mut pm) = (0.0, 0.0, 0.0);
+        for (e, xi, w) in &self.bottom_points {
+            let t = &mesh.tets[*e];
+            let xs: Vec<Vector3<f64>> = t.iter().map(|&i| mesh.nodes[i]).collect();
+            let Some((_, _, _, g)) = gradients_at(&xs, xi) else {
+                return (f64::NAN, f64::NAN, f64::NAN);
+            };
+            // p is P1: the corners' barycentric weights
+            let l = [1.0 - xi.x - xi.y - xi.z, xi.x, xi.y, xi.z];
+            pm += w
+                * (0..4)
+                    .map(|b| l[b] * x[pb.n_u + pb.vertex_of[t[b]].expect("corner")])
+                    .sum::<f64>();
+            let u: [Vector3<f64>; 10] = std::array::from_fn(|a| {
+                Vector3::new(x[3 * t[a]], x[3 * t[a] + 1], x[3 * t[a] + 2])
+            });
+            let F = deformation_gradient(&u, &g);
+            match crate::material::kinematics::Kinematics::new(F) {
+                Some(k) => {
+                    let S = pb.setup.mixture.solid.evaluate(&k).S;
+                    psc += w * (F * S)[(2, 2)];
+                    jm += w * k.J;
+                }
+                None => return (f64::NAN, F.determinant(), f64::NAN),
+            }
+        }
+        (psc, jm, pm)
+    }
+
+    /// `(Psc_zZ, J, p)` at the corner nearest the centre of "bottom".
+    fn bottom_corner(&self, pb: &Problem3d, x: &[f64]) -> (f64, f64, f64) {
         let Some((node, e, local)) = self.bottom else {
             return (f64::NAN, f64::NAN, f64::NAN);
         };
