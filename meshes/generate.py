@@ -18,11 +18,14 @@ MESHES = [
     # neighbouring layers (thinnest at the drained top).
     ("cylinder.geo", "cylinder_coarse.msh", {"h": 1.5e-3, "n": 6, "q": 1.5}, False),
     ("cylinder.geo", "cylinder_medium.msh", {"h": 1.5e-3, "n": 12, "q": 1.2}, True),
-    # the shipped case's default (issue 7): 24 mildly graded layers, because
+    # the shipped case's default (issue 7): 32 mildly graded layers, because
     # the hold's accuracy needs the bottom resolved as well as the top
     # (6 → 16 layers cut the Darcy γ = 1 kg p(0, 100 s) error 9.4% → 1.3%,
-    # quadratically); a coarser lateral size pays for them.
-    ("cylinder.geo", "cylinder_graded.msh", {"h": 2e-3, "n": 24, "q": 1.08}, True),
+    # quadratically), and the early top displacement the top (24 layers at
+    # q = 1.08, 0.030 mm on top: u_top(1 s) 1.2% / 1.5% off at γ = 2 / 4 kg,
+    # Tek; these 32 at q = 1.06, 0.021 mm: 0.63% / 0.82%); a coarser lateral
+    # size pays for them (README, *Large strain in 3D*).
+    ("cylinder.geo", "cylinder_graded.msh", {"h": 2e-3, "n": 32, "q": 1.06}, True),
     ("cylinder.geo", "cylinder_fine.msh", {"h": 0.8e-3, "n": 16, "q": 1.15}, True),
     ("square_column.geo", "square_column.msh", {"h": 0.5e-3}, False),
 ]
