@@ -55,15 +55,17 @@ fn errors_vs_1d(flow: &str, gamma: &str, times: &[f64]) -> Vec<[f64; 4]> {
 #[test]
 fn gamma_2_matches_the_column_darcy_and_tek() {
     for flow in ["darcy", "forchheimer"] {
-        let e = errors_vs_1d(flow, "2.0", &[10.0, 50.0, 100.0]);
-        // Measured at the defaults (graded mesh, rtol 1e-4): u_top ≤ 0.13%,
-        // outflow ≤ 0.45%, p(0) ≤ 0.59%, J(0) ≤ 1.5e-3 (Darcy) and 2.6e-3
-        // (Tek, at 50 s, as the front crosses the 0.18 mm bottom layer: a
-        // mesh error, 2.4e-3 at rtol 1e-5). The bars are issue 7's, 1% on
-        // u_top and p(0) and 2% on the outflow; J gets 4e-3, not the issue's
-        // 2e-3, which this mesh misses by 30% for Tek (see the README). A
-        // dead-load run fails outright, and Darcy and Tek differ by 10–100%
-        // in every column at this load.
+        let e = errors_vs_1d(flow, "2.0", &[1.0, 5.0, 10.0, 20.0, 50.0, 100.0]);
+        // Measured at the defaults (graded mesh, 32 layers, rtol 1e-4):
+        // u_top ≤ 0.63% (Tek, 1 s, the boundary layer under the drained
+        // top; ≤ 0.1% from 5 s), outflow ≤ 0.45% and p(0) ≤ 0.50% (Darcy,
+        // 50 s), J(0) ≤ 7.2e-4 (Darcy, 20 s, as the front reaches the
+        // bottom). The bars are issue 7's: 1% on u_top and p(0), 2% on the
+        // outflow, 2e-3 on J. Before J, p and Psc at the bottom became face
+        // means (postprocess::Probes::bottom), the centre corner was 5.5e-3
+        // (Darcy, 20 s) and 2.6e-3 (Tek, 50 s) off in J. A dead-load run
+        // fails outright, and Darcy and Tek differ by 10–100% in every
+        // column at this load.
         for row in &e {
             assert!(row[0].abs() < 0.01, "{flow}: u_top {:.3}%", 100.0 * row[0]);
             assert!(
@@ -72,7 +74,7 @@ fn gamma_2_matches_the_column_darcy_and_tek() {
                 100.0 * row[1]
             );
             assert!(row[2].abs() < 0.01, "{flow}: p(0) {:.3}%", 100.0 * row[2]);
-            assert!(row[3].abs() < 4e-3, "{flow}: J(0) {:.2e}", row[3]);
+            assert!(row[3].abs() < 2e-3, "{flow}: J(0) {:.2e}", row[3]);
         }
     }
 }
