@@ -211,7 +211,7 @@ impl Probes {
             let F = deformation_gradient(&u, &g);
             match crate::material::kinematics::Kinematics::new(F) {
                 Some(k) => {
-                    let S = pb.setup.mixture.solid.evaluate(&k).S;
+                    let S = pb.setup.mixture_of(*e).solid.evaluate(&k).S;
                     psc += w * (F * S)[(2, 2)];
                     jm += w * k.J;
                 }
