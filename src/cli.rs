@@ -478,30 +478,28 @@ fn write_sweep(out: &Path, outcomes: Vec<SweepOutcome>, report: &mut Reporter) -
 fn check(path: &Path, set: &[(String, String)]) -> Result<()> {
     use crate::app::check;
     let loaded = case::load(path, set)?;
-    if loaded.case.model.kind == case::ModelKind::ThreeD {
+    let flow = check::flow_name(&loaded.case);
+    let (model, lines, warnings) = if loaded.case.model.kind == case::ModelKind::ThreeD {
         let s = loaded.case.setup_3d(path)?;
-        let heading = format!(
-            "{}: valid, 3D {} case",
-            path.display(),
-            check::flow_name(&loaded.case)
-        );
-        check::print(
-            &heading,
-            &check::describe_3d(&loaded, &s),
-            &check::case_warnings_3d(&s),
-        );
-        return Ok(());
-    }
-    let s = setup_of(&loaded)?;
-    let heading = format!(
-        "{}: valid, 1D confined compression, {}",
-        path.display(),
-        check::flow_name(&loaded.case)
-    );
+        let lines = check::describe_3d(&loaded, &s);
+        (
+            format!("3D {flow} case"),
+            lines,
+            check::case_warnings_3d(&s),
+        )
+    } else {
+        let s = setup_of(&loaded)?;
+        let lines = check::describe_1d(&loaded, &s);
+        (
+            format!("1D confined compression, {flow}"),
+            lines,
+            check::case_warnings_1d(&s),
+        )
+    };
     check::print(
-        &heading,
-        &check::describe_1d(&loaded, &s),
-        &check::case_warnings_1d(&s),
+        &format!("{}: valid, {model}", path.display()),
+        &lines,
+        &warnings,
     );
     Ok(())
 }

@@ -123,14 +123,13 @@ t_ramp = 10.0
         "output.times=[]",
     ]);
     assert_eq!(code, Some(0), "{err}");
-    let text = std::fs::read_to_string(out.join("history.csv")).unwrap();
-    let mut lines = text.lines();
-    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let col = |n: &str| head.iter().position(|h| *h == n).unwrap();
-    let (t, rz) = (col("t"), col("reaction_bottom_z"));
+    let (head, rows) = common::read_history(&out);
+    let (t, rz) = (
+        common::column(&head, "t"),
+        common::column(&head, "reaction_bottom_z"),
+    );
     let mut checked = 0;
-    for l in lines {
-        let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+    for v in &rows {
         let applied = 1.5 * (v[t] / 10.0).min(1.0);
         if applied > 0.1 {
             assert!(

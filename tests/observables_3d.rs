@@ -12,23 +12,13 @@ fn group_columns_agree_with_the_paper_columns() {
     let out = scratch_dir("observables");
     let (code, err, _) = common::run_coarse_cylinder(&out, &["time.t_end=20", "output.times=[]"]);
     assert_eq!(code, Some(0), "{err}");
-    let text = std::fs::read_to_string(out.join("history.csv")).unwrap();
-    let mut lines = text.lines();
-    let head: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
-    let col = |n: &str| {
-        head.iter()
-            .position(|h| h == n)
-            .unwrap_or_else(|| panic!("no column {n} in {head:?}"))
-    };
+    let (head, rows) = common::read_history(&out);
+    let col = |n: &str| common::column(&head, n);
     // The top's P2 area on the graded mesh; the coarse one's is within the
     // 1e-3 bound below (both are polygons of the same circle).
     let area = 19.6197e-6;
-    let mut rows = 0;
-    for l in lines.skip(1) {
-        let v: Vec<f64> = l
-            .split(',')
-            .map(|x| x.parse().unwrap_or(f64::NAN))
-            .collect();
+    let mut checked = 0;
+    for v in rows.iter().skip(1) {
         let u_top = v[col("top_displacement")];
         // The same quadrature of the same field: to round-off.
         assert!((v[col("top.u_z")] - u_top).abs() <= 1e-12 * u_top.abs());
@@ -44,9 +34,9 @@ fn group_columns_agree_with_the_paper_columns() {
             "{} {q}",
             v[col("top.outflow")]
         );
-        rows += 1;
+        checked += 1;
     }
-    assert!(rows > 10);
+    assert!(checked > 10);
     assert!(
         !head.iter().any(|h| h == "lateral.outflow"),
         "the wall is not drained"

@@ -95,16 +95,8 @@ fn cartilage_on_bone_drains_to_each_layers_own_strain() {
         "-q",
     ]);
     assert_eq!(code, Some(0), "{err}");
-    let text = std::fs::read_to_string(out.join("history.csv")).unwrap();
-    let head: Vec<&str> = text.lines().next().unwrap().split(',').collect();
-    let last: Vec<f64> = text
-        .lines()
-        .last()
-        .unwrap()
-        .split(',')
-        .map(|x| x.parse().unwrap_or(f64::NAN))
-        .collect();
-    let u_top = last[head.iter().position(|h| *h == "top_displacement").unwrap()];
+    let (head, rows) = common::read_history(&out);
+    let u_top = rows[rows.len() - 1][common::column(&head, "top_displacement")];
     let (jc, jb) = (drained_j(0.407e6, -1e5), drained_j(0.4e9, -1e5));
     let expected = (jc - 1.0) * 1.5e-3 + (jb - 1.0) * 0.5e-3;
     // Consolidation is over by e^(−20) at 100 s, and the drained field

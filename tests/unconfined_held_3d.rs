@@ -108,21 +108,8 @@ fn a_point_and_an_edge_hold_it_and_it_relaxes() {
         "-q",
     ]);
     assert_eq!(code, Some(0), "{err}");
-    let text = std::fs::read_to_string(out.join("history.csv")).unwrap();
-    let mut lines = text.lines();
-    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let col = |n: &str| {
-        head.iter()
-            .position(|h| *h == n)
-            .unwrap_or_else(|| panic!("{n}"))
-    };
-    let rows: Vec<Vec<f64>> = lines
-        .map(|l| {
-            l.split(',')
-                .map(|x| x.parse().unwrap_or(f64::NAN))
-                .collect()
-        })
-        .collect();
+    let (head, rows) = common::read_history(&out);
+    let col = |n: &str| common::column(&head, n);
     let at = |t: f64| {
         rows.iter()
             .min_by(|a, b| (a[0] - t).abs().total_cmp(&(b[0] - t).abs()))

@@ -213,3 +213,26 @@ pub fn run_coarse_cylinder(out: &Path, set: &[&str]) -> (Option<i32>, String, f6
     }
     run_cli(&args)
 }
+
+/// A run folder's history.csv: the column names and the rows (an empty
+/// field, such as Darcy's mean_beta, reads as NaN).
+pub fn read_history(out: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    let mut lines = text.lines();
+    let head = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| {
+            l.split(',')
+                .map(|x| x.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect();
+    (head, rows)
+}
+
+/// The index of column `name` in a history header.
+pub fn column(head: &[String], name: &str) -> usize {
+    head.iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name} in {head:?}"))
+}
