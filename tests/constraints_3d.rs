@@ -14,10 +14,7 @@ fn case_with(name: &str, boundaries: &str) -> std::path::PathBuf {
         "file = \"../../meshes/cylinder_graded.msh\"",
         &format!("file = {:?}", mesh.to_str().unwrap()),
     );
-    let dir = scratch_dir(name);
-    let path = dir.join("case.toml");
-    std::fs::write(&path, format!("{head}{boundaries}")).unwrap();
-    path
+    common::write_case(name, &format!("{head}{boundaries}"))
 }
 
 fn check(path: &std::path::Path, set: &[&str]) -> (Option<i32>, String) {
@@ -111,17 +108,7 @@ t_ramp = 10.0
 "#),
     );
     let out = scratch_dir("force-3d");
-    let (code, err, _) = common::run_cli(&[
-        "run",
-        path.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "-q",
-        "--set",
-        "time.t_end=12",
-        "--set",
-        "output.times=[]",
-    ]);
+    let (code, err, _) = common::run_case_file(&path, &out, &["time.t_end=12", "output.times=[]"]);
     assert_eq!(code, Some(0), "{err}");
     let (head, rows) = common::read_history(&out);
     let (t, rz) = (

@@ -9,25 +9,9 @@ use biphasic::material::HolmesMow;
 use common::scratch_dir;
 
 fn case(regions: &str) -> std::path::PathBuf {
-    let mesh = std::fs::canonicalize("meshes/bilayer_column.msh").unwrap();
-    let text = format!(
-        r#"
-[model]
-kind = "3d"
-flow = "darcy"
-
-[mesh]
-file = {mesh:?}
-
-[solid]
-law = "holmes-mow"
-Hm = 0.407e6
-b = 1.105
-nu = 0.0
-
-[mixture]
-phi_sR = 0.2
-
+    let text = common::case_head_3d("meshes/bilayer_column.msh", "darcy")
+        + &format!(
+            r#"
 [conductivity]
 law = "holmes-mow"
 k0R = 1e-12
@@ -50,12 +34,9 @@ rtol = 1e-4
 group = "top"
 kind = "follower-pressure"
 {regions}"#,
-        boundaries = common::confined_boundaries("sides")
-    );
-    let dir = scratch_dir(&format!("regions-{}", regions.len()));
-    let path = dir.join("case.toml");
-    std::fs::write(&path, text).unwrap();
-    path
+            boundaries = common::confined_boundaries("sides")
+        );
+    common::write_case(&format!("regions-{}", regions.len()), &text)
 }
 
 const BONE: &str = r#"
@@ -87,13 +68,7 @@ fn drained_j(hm: f64, traction: f64) -> f64 {
 fn cartilage_on_bone_drains_to_each_layers_own_strain() {
     let out = scratch_dir("regions-run");
     let path = case(BONE);
-    let (code, err, _) = common::run_cli(&[
-        "run",
-        path.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "-q",
-    ]);
+    let (code, err, _) = common::run_case_file(&path, &out, &[]);
     assert_eq!(code, Some(0), "{err}");
     let (head, rows) = common::read_history(&out);
     let u_top = rows[rows.len() - 1][common::column(&head, "top_displacement")];

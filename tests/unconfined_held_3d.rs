@@ -10,25 +10,9 @@ mod common;
 use common::scratch_dir;
 
 fn case(name: &str, hold: &str) -> std::path::PathBuf {
-    let mesh = std::fs::canonicalize("meshes/held_column.msh").unwrap();
-    let text = format!(
-        r#"
-[model]
-kind = "3d"
-flow = "darcy"
-
-[mesh]
-file = {mesh:?}
-
-[solid]
-law = "holmes-mow"
-Hm = 0.407e6
-b = 1.105
-nu = 0.0
-
-[mixture]
-phi_sR = 0.2
-
+    let text = common::case_head_3d("meshes/held_column.msh", "darcy")
+        + &format!(
+            r#"
 [conductivity]
 law = "constant"
 k0R = 1e-12
@@ -63,11 +47,8 @@ curve = "ramp"
 group = "sides"
 kind = "pressure"
 {hold}"#
-    );
-    let dir = scratch_dir(name);
-    let path = dir.join("case.toml");
-    std::fs::write(&path, text).unwrap();
-    path
+        );
+    common::write_case(name, &text)
 }
 
 const HOLD: &str = r#"
@@ -100,13 +81,7 @@ fn platens_alone_leave_the_lateral_motions_free() {
 fn a_point_and_an_edge_hold_it_and_it_relaxes() {
     let path = case("held", HOLD);
     let out = scratch_dir("held-run");
-    let (code, err, _) = common::run_cli(&[
-        "run",
-        path.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "-q",
-    ]);
+    let (code, err, _) = common::run_case_file(&path, &out, &[]);
     assert_eq!(code, Some(0), "{err}");
     let (head, rows) = common::read_history(&out);
     let col = |n: &str| common::column(&head, n);

@@ -529,10 +529,14 @@ impl StiffProblem for ColumnOde<'_> {
         self.model.full(y, top, &mut self.J)?;
         self.model
             .assemble(&self.J, &mut self.P, &mut self.dP, dy, Some(&mut self.jac));
-        let (_, at) = self.jac_at.get_or_insert_with(|| (t, Vec::new()));
-        at.clear();
-        at.extend_from_slice(y);
-        self.jac_at.as_mut().expect("just set").0 = t;
+        match &mut self.jac_at {
+            Some((tt, at)) => {
+                *tt = t;
+                at.clear();
+                at.extend_from_slice(y);
+            }
+            None => self.jac_at = Some((t, y.to_vec())),
+        }
         Ok(())
     }
 

@@ -196,22 +196,60 @@ kind = "pressure"
     )
 }
 
-/// `biphasic run` of the shipped cylinder case on the coarse mesh into
-/// `out`, quietly, with more `--set KEY=VALUE` overrides.
-pub fn run_coarse_cylinder(out: &Path, set: &[&str]) -> (Option<i32>, String, f64) {
+/// `biphasic run` of the case file `case` into `out`, quietly, with
+/// `--set KEY=VALUE` overrides.
+pub fn run_case_file(case: &Path, out: &Path, set: &[&str]) -> (Option<i32>, String, f64) {
     let mut args = vec![
         "run",
-        "cases/paper/cylinder_confined.toml",
+        case.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
         "-q",
-        "--set",
-        "mesh.file=\"../../meshes/cylinder_coarse.msh\"",
     ];
     for s in set {
         args.extend(["--set", s]);
     }
     run_cli(&args)
+}
+
+/// [`run_case_file`] of the shipped cylinder case on the coarse mesh.
+pub fn run_coarse_cylinder(out: &Path, set: &[&str]) -> (Option<i32>, String, f64) {
+    let mut all = vec!["mesh.file=\"../../meshes/cylinder_coarse.msh\""];
+    all.extend_from_slice(set);
+    run_case_file(Path::new("cases/paper/cylinder_confined.toml"), out, &all)
+}
+
+/// Write `text` as `case.toml` in a fresh scratch folder `name`.
+pub fn write_case(name: &str, text: &str) -> PathBuf {
+    let path = scratch_dir(name).join("case.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// The head of a 3D case on the committed mesh `mesh` (a path under
+/// meshes/): the model with `flow`, the paper's Holmes–Mow solid (ν = 0)
+/// and φsR; the caller adds conductivity, load, time and boundaries.
+pub fn case_head_3d(mesh: &str, flow: &str) -> String {
+    let mesh = std::fs::canonicalize(mesh).unwrap();
+    format!(
+        r#"
+[model]
+kind = "3d"
+flow = "{flow}"
+
+[mesh]
+file = {mesh:?}
+
+[solid]
+law = "holmes-mow"
+Hm = 0.407e6
+b = 1.105
+nu = 0.0
+
+[mixture]
+phi_sR = 0.2
+"#
+    )
 }
 
 /// A run folder's history.csv: the column names and the rows (an empty
