@@ -105,3 +105,34 @@ fn time_means_keep_three_digits() {
         assert!(e.top_displacement.0 < 5e-3, "{beta} {k}: {e:?}");
     }
 }
+
+#[test]
+fn every_profile_column_is_right_at_defaults() {
+    // The steepest law of the study at both of its conductivities, and
+    // Darcy: profiles.csv at the ramp's end, just after it, and the hold.
+    use biphasic::confined1d::{nodes_of, profile_errors};
+    for (flow, beta, k) in [
+        ("forchheimer", "coles-hartman", "1e-15"),
+        ("forchheimer", "coles-hartman", "1e-13"),
+        ("darcy", "tek", "1e-13"),
+    ] {
+        let base = [
+            ("model.flow", flow),
+            ("forchheimer.beta", beta),
+            ("conductivity.k0R", k),
+            ("output.times", "[0.2,5.0,10.0,10.5,17.5,100.0]"),
+        ];
+        let setup = paper_setup(&base);
+        let d = run_ok(&setup);
+        let fine: Vec<_> = base.iter().chain(CONVERGED.iter()).copied().collect();
+        let fine_setup = paper_setup(&fine);
+        let r = run_ok(&fine_setup);
+        let (column, err, t) =
+            profile_errors(&d.profiles, &nodes_of(&setup), &r.profiles, &nodes_of(&fine_setup));
+        println!("{flow} {beta} {k}: worst profile column {column} at {t} s: {err:.1e}");
+        // 0.5% of the column's largest value (J absolute): the bar.
+        // Measured ≤ 1.3e-3; the three-point nodal gradient used before left
+        // f of Coles–Hartman at 1e-15 5.4e-3 off at 10 s.
+        assert!(err < 5e-3, "{flow} {beta} {k}: {column} at {t} s off by {err:.1e}");
+    }
+}

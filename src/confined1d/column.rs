@@ -376,24 +376,26 @@ impl ColumnModel {
         self.sweep_means.set((sum_f / length, sum_beta / length));
     }
 
-    /// Nodal `∂Psc/∂Z`: zero at the impermeable bottom [54a], three-point
-    /// second-order differences inside and one-sided at the top.
+    /// Nodal `∂Psc/∂Z` for the profiles: zero at the impermeable bottom
+    /// [54a], elsewhere the fourth-order difference over the five nearest
+    /// nodes (one-sided near the top).
+    ///
+    /// DESIGN: the state itself is accurate far beyond the profiles' needs
+    /// (Psc within 1e-8 of a converged run inside the consolidation front),
+    /// but the three-point difference used before put the gradient 3% off
+    /// there, in 10 µm cells across a ~30 µm front: Q and f of
+    /// Coles–Hartman at k0R = 1e-15 were 5.4e-3 off at 10 s. Only the
+    /// profiles use this; the scheme's own fluxes are its face differences.
     fn nodal_gradient(&self, P: &[f64]) -> Vec<f64> {
         let z = &self.z;
         let n = z.len() - 1;
         let mut g = vec![0.0; n + 1];
-        for j in 1..n {
-            let (h1, h2) = (z[j] - z[j - 1], z[j + 1] - z[j]);
-            g[j] = -h2 / (h1 * (h1 + h2)) * P[j - 1]
-                + (h2 - h1) / (h1 * h2) * P[j]
-                + h1 / (h2 * (h1 + h2)) * P[j + 1];
-        }
-        if n >= 2 {
-            let (h1, h2) = (z[n] - z[n - 1], z[n - 1] - z[n - 2]);
-            g[n] = (2.0 * h1 + h2) / (h1 * (h1 + h2)) * P[n] - (h1 + h2) / (h1 * h2) * P[n - 1]
-                + h1 / (h2 * (h1 + h2)) * P[n - 2];
-        } else {
-            g[n] = (P[n] - P[n - 1]) / (z[n] - z[n - 1]);
+        let width = 5.min(n + 1);
+        for j in 1..=n {
+            let first = j.saturating_sub(width / 2).min(n + 1 - width);
+            let stencil = &z[first..first + width];
+            let w = super::grid::derivative_weights(stencil, z[j]);
+            g[j] = w.iter().zip(&P[first..first + width]).map(|(a, b)| a * b).sum();
         }
         g
     }

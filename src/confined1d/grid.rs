@@ -39,6 +39,35 @@ pub fn graded_nodes(length: f64, nodes: usize, grading: f64) -> Vec<f64> {
     z
 }
 
+/// Weights `w` with `Σ w_i y(x_i) ≈ y'(at)`, exact for polynomials of degree
+/// below `x.len()`, on any distinct points: Fornberg's recursion (Math.
+/// Comp. 51, 1988) for the first derivative.
+pub fn derivative_weights(x: &[f64], at: f64) -> Vec<f64> {
+    let m = x.len();
+    // c[i] = (weight of the value, weight of the derivative) for point i
+    let mut c = vec![[0.0f64; 2]; m];
+    c[0][0] = 1.0;
+    let mut c1 = 1.0;
+    let mut c4 = x[0] - at;
+    for i in 1..m {
+        let mut c2 = 1.0;
+        let c5 = c4;
+        c4 = x[i] - at;
+        for j in 0..i {
+            let c3 = x[i] - x[j];
+            c2 *= c3;
+            if j == i - 1 {
+                c[i][1] = c1 * (c[i - 1][0] - c5 * c[i - 1][1]) / c2;
+                c[i][0] = -c1 * c5 * c[i - 1][0] / c2;
+            }
+            c[j][1] = (c4 * c[j][1] - c[j][0]) / c3;
+            c[j][0] = c4 * c[j][0] / c3;
+        }
+        c1 = c2;
+    }
+    c.iter().map(|w| w[1]).collect()
+}
+
 /// The largest ratio of neighbouring cells of [`graded_nodes`] (when the
 /// cells are enough). Chosen with `bench` at dense output times: 1.08 and
 /// 1.1 did equally well; 1.15 left the consolidation front at 10 s on too
@@ -84,6 +113,20 @@ pub fn default_grading(nodes: usize, grading: f64, reference_nodes: usize) -> f6
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn derivative_weights_are_exact_to_degree_four() {
+        // Graded, uneven points, the derivative taken inside and at an end.
+        let x = [0.0, 0.1, 0.25, 0.45, 0.7];
+        let y = |t: f64| 3.0 - 2.0 * t + 0.5 * t * t - 4.0 * t.powi(3) + 1.5 * t.powi(4);
+        let dy = |t: f64| -2.0 + t - 12.0 * t * t + 6.0 * t.powi(3);
+        for at in [0.25, 0.7, 0.0] {
+            let w = derivative_weights(&x, at);
+            let d: f64 = w.iter().zip(&x).map(|(w, &t)| w * y(t)).sum();
+            // exact in exact arithmetic; the weights are O(1/h) = O(10)
+            assert!((d - dy(at)).abs() < 1e-12, "at {at}: {d} vs {}", dy(at));
+        }
+    }
+
     use super::*;
 
     #[test]
