@@ -48,8 +48,7 @@ fn quasi_static_outflow_follows_the_loading_rate() {
     // falls smoothly from 4.7e-5 to 3.1e-5 m/s as J, k0 and the drained
     // modulus change (a run forced to 0.05 s steps gives the same range),
     // and is never an inflow. Before the damped Newton this case took
-    // 7,349 steps. (Above ~1e-9 the outflow at the default tolerance is
-    // not this good: see "Not yet done" in the README.)
+    // 7,349 steps.
     for flow in ["darcy", "forchheimer"] {
         let r = run_ok(&paper_setup(&[
             ("model.flow", flow),
@@ -77,6 +76,45 @@ fn quasi_static_outflow_follows_the_loading_rate() {
         // After the ramp it decays to ~0; noise there stays below the
         // 1e-3-of-peak floor the comparisons use.
         assert!(r.history.iter().all(|h| h.top_outflow > -1e-3 * hi));
+    }
+}
+
+#[test]
+fn quasi_static_outflow_is_right_at_every_output_time() {
+    // Where the column drains as fast as it is loaded (consolidation time
+    // 1e-2 s at k0R = 1e-9, 1e-4 s at 1e-7, against a 10 s ramp), the
+    // top-face flux is a huge k times a pressure drop of mPa. Taken from
+    // that flux, the outflow of two refined runs differed 23-fold at 1e-7,
+    // and the default was 3-7% off at 1e-9..1e-8. The volume balance
+    // −Σ V_j J̇_j (J̇ from the integrator) is well conditioned there.
+    use biphasic::confined1d::history_errors;
+    let times: Vec<f64> = (1..=200).map(|i| 0.5 * i as f64).collect();
+    let set = format!(
+        "[{}]",
+        times.iter().map(|t| t.to_string()).collect::<Vec<_>>().join(",")
+    );
+    for flow in ["darcy", "forchheimer"] {
+        for k in ["1e-9", "1e-7"] {
+            let base = [
+                ("model.flow", flow),
+                ("conductivity.k0R", k),
+                ("output.times", set.as_str()),
+            ];
+            let d = run_ok(&paper_setup(&base));
+            let fine: Vec<_> = base
+                .iter()
+                .copied()
+                .chain([("discretisation.nodes", "801"), ("time.rtol", "1e-10")])
+                .collect();
+            let r = run_ok(&paper_setup(&fine));
+            let e = history_errors(&d.history, &r.history, &times);
+            let (column, worst) = e.worst_relative();
+            println!("{flow} k0R = {k}: worst {column} {worst:.1e}, outflow {:.1e}", e.top_outflow.0);
+            // The 0.5% at every output time (outflow floored at 1e-3
+            // of its peak). Measured ≤ 1.1e-5 for the outflow.
+            assert!(worst < 5e-3, "{flow} {k}: {column} off by {worst:.1e}");
+            assert!(e.top_outflow.0 < 5e-3, "{flow} {k}: outflow {:.1e}", e.top_outflow.0);
+        }
     }
 }
 

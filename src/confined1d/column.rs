@@ -40,6 +40,8 @@ pub struct ColumnModel {
     faces: Vec<Face>,
     /// conservative scheme: control volume of the top node
     top_volume: f64,
+    /// conservative scheme: the control volume of every node (m)
+    volumes: Vec<f64>,
     /// the last `(t, J_top(t))` (see [`ColumnModel::top_j`])
     top_cache: std::cell::Cell<Option<(f64, f64)>>,
     /// `(∫f dZ, ∫β dZ)/L` over the flux points of the last right-hand side
@@ -68,8 +70,8 @@ pub struct Snapshot {
     pub beta: Vec<f64>,
     /// u_Z(L) = ζ(L) − L (m)
     pub top_displacement: f64,
-    /// Q_Z(L), positive out of the sample (m/s), from the state alone (the
-    /// top half-cell's balance, see [`ColumnModel::history_row`]).
+    /// Q_Z(L), positive out of the sample (m/s): the column's volume
+    /// balance at the state (see `ColumnModel::outflow`).
     pub top_outflow: f64,
 }
 
@@ -150,6 +152,11 @@ impl ColumnModel {
             k0R_node,
             faces,
             top_volume,
+            volumes: if scheme == Scheme::Conservative {
+                weights
+            } else {
+                Vec::new()
+            },
             top_cache: std::cell::Cell::new(None),
             sweep_means: std::cell::Cell::new((1.0, 0.0)),
         }
@@ -427,24 +434,35 @@ impl ColumnModel {
 
     /// The flux out of the drained top (m/s, positive out) with the
     /// stresses at the top two nodes.
-    fn outflow(&self, t: f64, J: [f64; 2], P: [f64; 2], dP_top: f64) -> f64 {
+    fn outflow(&self, t: f64, j_top: f64, P: [f64; 2], dP_top: f64, rate: &[f64]) -> f64 {
         let load = match &self.top {
             // Prescribed: Q_Z(L) = −u̇_top (see `unknowns`).
             TopLoad::Displacement(_) => return -self.top_rate(t, false),
             TopLoad::Traction(load) => load,
         };
-        let m = &self.mixture;
-        let face = self.faces.last().expect("at least one face");
-        let H = (P[1] - P[0]) * face.inv_d;
         match self.scheme {
-            // The top half-cell balance V_N J̇_N = Q_{N−½} − Q_L closes the
-            // discrete mass balance; J̇_N follows from dT̄/dt = Psc'(J_N) J̇_N.
+            // The column's volume balance: with the bottom impermeable,
+            // Q_Z(L) = −u̇_top = −Σ V_j J̇_j over the control volumes, J̇ of
+            // the unknowns being the integrator's own derivative of the new
+            // state and J̇_N following from dT̄/dt = Psc'(J_N) J̇_N.
+            //
+            // DESIGN: this equals the top half-cell's balance
+            // Q_{N−½} − V_N J̇_N of the semi-discrete scheme, which was used
+            // before, but it stays well conditioned when the column drains
+            // as fast as it is loaded (k0R ≳ 1e-9). There Q_{N−½} is a huge
+            // k times a pressure drop over the top cell that the state
+            // carries to a few digits at best: at k0R = 1e-7 two refined runs
+            // disagreed 23-fold in their outflow.
             Scheme::Conservative => {
-                let q = m.flux_uniaxial(0.5 * (J[0] + J[1]), H, face.k0R).Q;
-                q - self.top_volume * load.rate_before(t) / dP_top
+                let interior: f64 = self.volumes.iter().zip(rate).map(|(v, r)| v * r).sum();
+                -interior - self.top_volume * load.rate_before(t) / dP_top
             }
             // [46] with the backward difference at the top node.
-            Scheme::Paper => m.flux_uniaxial(J[1], H, face.k0R).Q,
+            Scheme::Paper => {
+                let face = self.faces.last().expect("at least one face");
+                let H = (P[1] - P[0]) * face.inv_d;
+                self.mixture.flux_uniaxial(j_top, H, face.k0R).Q
+            }
         }
     }
 
@@ -457,7 +475,7 @@ impl ColumnModel {
     /// last evaluation was at the final stage's last Newton iterate, within
     /// the Newton tolerance of `y`. A fresh evaluation of every node's flux
     /// for each row was 14% of the paper's 20-run study.
-    pub fn history_row(&self, t: f64, y: &[f64]) -> Result<HistoryRow, StepFailure> {
+    pub fn history_row(&self, t: f64, y: &[f64], rate: &[f64]) -> Result<HistoryRow, StepFailure> {
         let n = self.top_node();
         let j_top = match self.top {
             TopLoad::Traction(_) => self.top_j(t)?,
@@ -489,7 +507,7 @@ impl ColumnModel {
             t,
             load,
             top_displacement: zeta - self.length(),
-            top_outflow: self.outflow(t, [below, j_top], [p_below, p_top], dp_top),
+            top_outflow: self.outflow(t, j_top, [p_below, p_top], dp_top, rate),
             psc_bottom,
             j_bottom,
             p_bottom: psc_bottom - load,
@@ -512,7 +530,7 @@ impl ColumnModel {
     }
 
     /// Every reported quantity at `(t, y)`.
-    pub fn snapshot(&self, t: f64, y: &[f64]) -> Result<Snapshot, StepFailure> {
+    pub fn snapshot(&self, t: f64, y: &[f64], rate: &[f64]) -> Result<Snapshot, StepFailure> {
         let mut J = Vec::new();
         self.column_j(t, y, &mut J)?;
         let n = self.top_node();
@@ -536,7 +554,7 @@ impl ColumnModel {
         for j in 1..=n {
             zeta[j] = zeta[j - 1] + 0.5 * (J[j] + J[j - 1]) * (self.z[j] - self.z[j - 1]);
         }
-        let top_outflow = self.outflow(t, [J[n - 1], J[n]], [P[n - 1], P[n]], dP[n]);
+        let top_outflow = self.outflow(t, J[n], [P[n - 1], P[n]], dP[n], rate);
         let length = self.length();
         Ok(Snapshot {
             t,
@@ -723,14 +741,19 @@ impl ColumnOde<'_> {
         Ok(())
     }
 
-    /// DESIGN: the outflow is a difference of the state over the top cell,
-    /// and on a column that drains as fast as it is loaded (k0R ≳ 1e-9)
-    /// that difference is a few mPa: the strain and pressure tests above
-    /// let a spike of +35% and dips of 7% into the outflow at k0R = 3e-10.
-    /// So the last unknown node is also held to [`OUTFLOW_TOLERANCE`]·rtol
-    /// of the top-face flux, floored at 1% of the largest seen in the run
-    /// (not tested before any flux was seen). With the factor 30 the
-    /// paper's study takes 1.5% more Newton iterations; with 1, 55%.
+    /// DESIGN: the top-face flux is a difference of the state over the top
+    /// cell (tens of nm), and the strain and pressure tests above do not
+    /// hold that difference: on a column that drains as fast as it is
+    /// loaded it let a +35% spike into the outflow at k0R = 3e-10, when the
+    /// outflow was taken from that flux. The outflow now comes from the
+    /// volume balance (see `ColumnModel::outflow`), but the profiles' Q and f
+    /// at the top still come from the state's gradient there: without this
+    /// test Q(Z) of Tek at k0R = 1e-13 was 2.8% off at 4.5 s. So the last
+    /// unknown node is also held to [`OUTFLOW_TOLERANCE`]·rtol of the
+    /// top-face flux, floored at 1% of the largest seen in the run (not
+    /// tested before any flux was seen). Chosen with `bench` at dense output
+    /// times: 30, 100 and 300 leave every profile column within 1.4e-3;
+    /// 100 costs the study 1.5% fewer instructions than 30, 300 another 0.5%.
     fn outflow_weight(&mut self, o: &Options, w: &mut [f64]) {
         let n = w.len();
         // Under displacement control (J has no entry beyond the unknowns)
@@ -757,7 +780,7 @@ impl ColumnOde<'_> {
 
 /// The outflow's local error tolerance in units of rtol (see
 /// [`ColumnOde::outflow_weight`]).
-const OUTFLOW_TOLERANCE: f64 = 30.0;
+const OUTFLOW_TOLERANCE: f64 = 100.0;
 
 #[cfg(test)]
 mod tests {

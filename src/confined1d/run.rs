@@ -135,9 +135,13 @@ pub fn run_observed(setup: &Setup, on_row: &mut dyn FnMut(&HistoryRow)) -> Run {
 
     let mut ode = ColumnOde::new(&model);
     // The first row's means come from a right-hand side at the start.
-    let start = ode
-        .rhs(0.0, &y0, &mut vec![0.0; y0.len()])
-        .and_then(|()| Ok((model.history_row(0.0, &y0)?, model.snapshot(0.0, &y0)?)));
+    let mut rate0 = vec![0.0; y0.len()];
+    let start = ode.rhs(0.0, &y0, &mut rate0).and_then(|()| {
+        Ok((
+            model.history_row(0.0, &y0, &rate0)?,
+            model.snapshot(0.0, &y0, &rate0)?,
+        ))
+    });
     let result = match start {
         Err(e) => Err((0.0, 0.0, e)),
         Ok((row0, s0)) => {
@@ -159,9 +163,10 @@ pub fn run_observed(setup: &Setup, on_row: &mut dyn FnMut(&HistoryRow)) -> Run {
                 // in ⟨f⟩ is below 1e-5, far under the spatial error.
                 let t_new = step.t_start + step.h;
                 let y_new = &step.stages[step.stages.len() - 1];
-                let observed = model.history_row(t_new, y_new).and_then(|row| {
+                let rate = step.derivative;
+                let observed = model.history_row(t_new, y_new, rate).and_then(|row| {
                     let profile = if step.at_stop && is_output(t_new) {
-                        Some(model.snapshot(t_new, y_new)?)
+                        Some(model.snapshot(t_new, y_new, rate)?)
                     } else {
                         None
                     };

@@ -116,6 +116,10 @@ pub struct StepView<'a> {
     pub h: f64,
     /// Stage values `Y_i`; the last is the new state.
     pub stages: &'a [Vec<f64>],
+    /// The last stage's derivative `(Y_s − Z_s)/(hγ)`, the method's own
+    /// `ẏ` at the new state (stiffly accurate: the next step's first
+    /// stage derivative).
+    pub derivative: &'a [f64],
     /// True when the step ended on one of the requested stop times.
     pub at_stop: bool,
 }
@@ -291,6 +295,7 @@ pub fn integrate<P: StiffProblem>(
                             t_start: t,
                             h: h_step,
                             stages: &ws.stages,
+                            derivative: &ws.k[S - 1],
                             at_stop: hit,
                         });
                         t = t_new;
