@@ -135,12 +135,16 @@ const NEWTON_TOL: f64 = 0.1;
 const MAX_REFRESHES: usize = 4;
 /// Newton's tolerance for the last stage, which is the step's result.
 ///
-/// DESIGN: the fluxes users read at the drained surface are differences of
-/// the state over its thin top cells (tens of nm), and a Newton correction
-/// of 0.1 of the error weight left the outflow at an output time 5–7% off
-/// (Aminian at k0R = 1e-13, t = 10 and 12 s, outputs every second). The
-/// inner stages need no more: the last stage's stiff solve damps their
-/// errors. 0.01 costs 5% more Newton iterations.
+/// DESIGN: the profiles' Q and f at the drained surface are differences of
+/// the state over its thin top cells (tens of nm). When the outflow too was
+/// such a difference, a Newton correction of 0.1 of the error weight left
+/// it 5–7% off at an output time (Aminian at k0R = 1e-13, t = 10 and 12 s,
+/// outputs every second). The outflow now comes from the column's volume
+/// balance, but 0.01 stays: at 0.03 the stage derivatives (Y − Z)/(hγ)
+/// carry the Newton error into the embedded error estimate at any step
+/// size, and a 2401-node run at rtol 1e-8 (Coles–Hartman, 1e-13) failed
+/// with its error test stuck at 1.01 of the tolerance. The inner stages
+/// need no more: the last stage's stiff solve damps their errors.
 const NEWTON_TOL_LAST: f64 = 0.01;
 const GAMMA: f64 = 1767732205903.0 / 4055673282236.0;
 
