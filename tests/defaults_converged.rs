@@ -127,12 +127,19 @@ fn every_profile_column_is_right_at_defaults() {
         let fine: Vec<_> = base.iter().chain(CONVERGED.iter()).copied().collect();
         let fine_setup = paper_setup(&fine);
         let r = run_ok(&fine_setup);
-        let (column, err, t) =
-            profile_errors(&d.profiles, &nodes_of(&setup), &r.profiles, &nodes_of(&fine_setup));
+        let (column, err, t) = profile_errors(
+            &d.profiles,
+            &nodes_of(&setup),
+            &r.profiles,
+            &nodes_of(&fine_setup),
+        );
         println!("{flow} {beta} {k}: worst profile column {column} at {t} s: {err:.1e}");
         // 0.5% of the column's largest value (J absolute): the bar.
         // Measured ≤ 1.3e-3; the three-point nodal gradient used before left
         // f of Coles–Hartman at 1e-15 5.4e-3 off at 10 s.
-        assert!(err < 5e-3, "{flow} {beta} {k}: {column} at {t} s off by {err:.1e}");
+        assert!(
+            err < 5e-3,
+            "{flow} {beta} {k}: {column} at {t} s off by {err:.1e}"
+        );
     }
 }

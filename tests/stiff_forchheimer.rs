@@ -91,7 +91,11 @@ fn quasi_static_outflow_is_right_at_every_output_time() {
     let times: Vec<f64> = (1..=200).map(|i| 0.5 * i as f64).collect();
     let set = format!(
         "[{}]",
-        times.iter().map(|t| t.to_string()).collect::<Vec<_>>().join(",")
+        times
+            .iter()
+            .map(|t| t.to_string())
+            .collect::<Vec<_>>()
+            .join(",")
     );
     for flow in ["darcy", "forchheimer"] {
         for k in ["1e-9", "1e-7"] {
@@ -109,11 +113,18 @@ fn quasi_static_outflow_is_right_at_every_output_time() {
             let r = run_ok(&paper_setup(&fine));
             let e = history_errors(&d.history, &r.history, &times);
             let (column, worst) = e.worst_relative();
-            println!("{flow} k0R = {k}: worst {column} {worst:.1e}, outflow {:.1e}", e.top_outflow.0);
+            println!(
+                "{flow} k0R = {k}: worst {column} {worst:.1e}, outflow {:.1e}",
+                e.top_outflow.0
+            );
             // The 0.5% at every output time (outflow floored at 1e-3
             // of its peak). Measured ≤ 1.1e-5 for the outflow.
             assert!(worst < 5e-3, "{flow} {k}: {column} off by {worst:.1e}");
-            assert!(e.top_outflow.0 < 5e-3, "{flow} {k}: outflow {:.1e}", e.top_outflow.0);
+            assert!(
+                e.top_outflow.0 < 5e-3,
+                "{flow} {k}: outflow {:.1e}",
+                e.top_outflow.0
+            );
         }
     }
 }

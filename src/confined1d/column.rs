@@ -345,7 +345,11 @@ impl ColumnModel {
             let (l, r) = (face.l, face.r);
             let Js = face.wl * J[l] + face.wr * J[r];
             let H = (P[r] - P[l]) * face.inv_d;
-            let q = self.mixture.flux_uniaxial(Js, H, face.k0R);
+            let q = if jac.is_some() {
+                self.mixture.flux_uniaxial(Js, H, face.k0R)
+            } else {
+                self.mixture.flux_uniaxial_value(Js, H, face.k0R)
+            };
             sum_f += face.weight * q.f;
             sum_beta += face.weight * q.beta.unwrap_or(0.0);
             // J̇_l −= cl Q, J̇_r += cr Q  ([58]: J̇ = −∂Q/∂Z in divergence form)
@@ -402,7 +406,11 @@ impl ColumnModel {
             let first = j.saturating_sub(width / 2).min(n + 1 - width);
             let stencil = &z[first..first + width];
             let w = super::grid::derivative_weights(stencil, z[j]);
-            g[j] = w.iter().zip(&P[first..first + width]).map(|(a, b)| a * b).sum();
+            g[j] = w
+                .iter()
+                .zip(&P[first..first + width])
+                .map(|(a, b)| a * b)
+                .sum();
         }
         g
     }
@@ -631,6 +639,16 @@ impl StiffProblem for ColumnOde<'_> {
     /// a fresh sweep of the column there was 14% of a run.
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), StepFailure> {
         self.rhs_at(t, false, y, dy)
+    }
+
+    /// The inner stages' iterates: no Jacobian (the one kept, and where it
+    /// was taken, stay as they were).
+    fn rhs_inner(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), StepFailure> {
+        self.model.column_j(t, y, &mut self.J)?;
+        self.model
+            .assemble(&self.J, &mut self.P, &mut self.dP, dy, None);
+        self.model.add_top_influx(t, false, dy);
+        Ok(())
     }
 
     /// Under displacement control the top's influx jumps where the

@@ -121,6 +121,7 @@ impl BetaLaw {
     }
 
     /// `ln κ_eff = ln(μ_f k)` (0 for a constant β, which does not use it).
+    #[inline]
     pub fn ln_kappa(&self, k: f64) -> f64 {
         match *self {
             BetaLaw::Power { mu_f, .. } => (mu_f * k).ln(),
@@ -131,6 +132,7 @@ impl BetaLaw {
     /// [`BetaLaw::evaluate`] with `ln κ_eff` given: the 1D column knows it
     /// from the conductivity's own logarithm, and a logarithm less per flux
     /// point was 6% of the paper's 20-run study.
+    #[inline]
     pub fn evaluate_ln(&self, k_eq: f64, ln_kappa: f64, phi_f: f64) -> (f64, f64, f64) {
         match *self {
             BetaLaw::Power {

@@ -133,6 +133,7 @@ pub fn holmes_mow_factor(J: f64, phi_sR: f64, m0: f64, m1: f64) -> (f64, f64) {
 }
 
 /// [`holmes_mow_factor`] and its logarithm.
+#[inline]
 fn holmes_mow_factor_ln(J: f64, phi_sR: f64, m0: f64, m1: f64) -> (f64, f64, f64) {
     let r = (J - phi_sR) / (1.0 - phi_sR);
     // One exp of the summed logarithms (this is the 1D hot path).
@@ -144,6 +145,7 @@ fn holmes_mow_factor_ln(J: f64, phi_sR: f64, m0: f64, m1: f64) -> (f64, f64, f64
 
 impl Conductivity {
     /// `k0(J)`, `k1(J)` for a given `k0R` (MODEL §4, [31]).
+    #[inline]
     pub fn scalars(&self, J: f64, k0R: f64) -> ScalarConductivity {
         let (g0, dg0, ln_g0) = holmes_mow_factor_ln(J, self.phi_sR, self.m0, self.m1);
         let (k1, dk1) = if self.k1R == 0.0 {
@@ -165,6 +167,7 @@ impl Conductivity {
 /// Equivalent scalar conductivity [38] `k_eq = sqrt(tr(k·k)/3)` from the
 /// closed form `k_eq² = k0² + (2/3) k0 k1 I1 + (1/3) k1² (I1² − 2 I2)`,
 /// with the partials `(∂/∂k0, ∂/∂k1, ∂/∂I1, ∂/∂I2)`.
+#[inline]
 pub fn equivalent(k0: f64, k1: f64, I1: f64, I2: f64) -> (f64, [f64; 4]) {
     if k1 == 0.0 {
         // The isotropic law [30]: k_eq = k0 exactly (the hot path of the

@@ -6,6 +6,7 @@ use serde::Serialize;
 /// `f(s) = 2 / (1 + sqrt(1 + 4s))` with `s = A |q_D|` [24], and `df/ds`.
 /// `0 < f ≤ 1`, `f(0) = 1`. Written as `2/(1+r)` so that large `s` loses
 /// no digits.
+#[inline]
 pub fn friction_factor(s: f64) -> (f64, f64) {
     let r = (1.0 + 4.0 * s).sqrt();
     let f = 2.0 / (1.0 + r);

@@ -81,6 +81,7 @@ impl Mixture {
     }
 
     /// Porosity `φf = (J − φsR)/J` (MODEL §1).
+    #[inline]
     pub fn porosity(&self, J: f64) -> f64 {
         (J - self.phi_sR) / J
     }
@@ -195,14 +196,32 @@ impl Mixture {
     /// `Q = −f K_ZZ H` with `K_ZZ = k0/J + k1 J` and `|q_D| = K_ZZ |H|`
     /// ([46], [47]). This is the 1D solver's hot path, hence scalar.
     pub fn flux_uniaxial(&self, J: f64, H: f64, k0R: K0Point) -> UniaxialFlux {
+        self.flux_uniaxial_with::<true>(J, H, k0R)
+    }
+
+    /// [`Mixture::flux_uniaxial`] without its derivatives (`dQ_dJ`, `dQ_dH`
+    /// are 0): the same operations for `Q`, `f`, `β`, so the same values to
+    /// the bit. The column's inner Newton stages need no Jacobian, and the
+    /// derivatives' divisions were a tenth of the 1D study.
+    pub fn flux_uniaxial_value(&self, J: f64, H: f64, k0R: K0Point) -> UniaxialFlux {
+        self.flux_uniaxial_with::<false>(J, H, k0R)
+    }
+
+    #[inline(always)]
+    fn flux_uniaxial_with<const DERIVATIVES: bool>(
+        &self,
+        J: f64,
+        H: f64,
+        k0R: K0Point,
+    ) -> UniaxialFlux {
         let c = self.conductivity.scalars(J, k0R.k0R);
         let Kzz = c.k0 / J + c.k1 * J;
         let dKzz = c.dk0 / J - c.k0 / (J * J) + c.dk1 * J + c.k1;
         match self.flow {
             FlowLaw::Darcy => UniaxialFlux {
                 Q: -Kzz * H,
-                dQ_dJ: -dKzz * H,
-                dQ_dH: -Kzz,
+                dQ_dJ: if DERIVATIVES { -dKzz * H } else { 0.0 },
+                dQ_dH: if DERIVATIVES { -Kzz } else { 0.0 },
                 f: 1.0,
                 beta: None,
             },
@@ -218,17 +237,25 @@ impl Mixture {
                     law.ln_kappa(keq)
                 };
                 let (b, bk, bphi) = law.evaluate_ln(keq, ln_kappa, phi_f);
-                let dbeta = bk * dkeq + bphi * self.phi_sR / (J * J);
                 let A = rho_f * b * keq; // [39]
-                let dA = rho_f * (dbeta * keq + b * dkeq);
                 let aH = H.abs();
                 let s = A * Kzz * aH;
                 let (f, df) = friction_factor(s);
-                let ds_dJ = dA * Kzz * aH + A * dKzz * aH;
+                let (dQ_dJ, dQ_dH) = if DERIVATIVES {
+                    let dbeta = bk * dkeq + bphi * self.phi_sR / (J * J);
+                    let dA = rho_f * (dbeta * keq + b * dkeq);
+                    let ds_dJ = dA * Kzz * aH + A * dKzz * aH;
+                    (
+                        -(df * ds_dJ * Kzz + f * dKzz) * H,
+                        -f * Kzz - df * A * Kzz * Kzz * aH,
+                    )
+                } else {
+                    (0.0, 0.0)
+                };
                 UniaxialFlux {
                     Q: -f * Kzz * H,
-                    dQ_dJ: -(df * ds_dJ * Kzz + f * dKzz) * H,
-                    dQ_dH: -f * Kzz - df * A * Kzz * Kzz * aH,
+                    dQ_dJ,
+                    dQ_dH,
                     f,
                     beta: Some(b),
                 }
@@ -276,6 +303,26 @@ mod tests {
     use super::*;
     use crate::material::fd;
     use crate::material::kinematics::uniaxial;
+
+    #[test]
+    fn value_only_flux_is_the_full_flux_to_the_bit() {
+        for flow in [
+            FlowLaw::Darcy,
+            tek(),
+            law(crate::material::NamedBeta::ColesHartman),
+        ] {
+            for k1R in [0.0, 3e-15] {
+                let m = paper_mixture(flow, k1R);
+                let k = m.k0_point(1e-13);
+                for (J, H) in [(0.9, -3e7), (1.02, 5e5), (0.55, -1e9), (1.0, 0.0)] {
+                    let (a, b) = (m.flux_uniaxial(J, H, k), m.flux_uniaxial_value(J, H, k));
+                    assert_eq!(a.Q.to_bits(), b.Q.to_bits());
+                    assert_eq!(a.f.to_bits(), b.f.to_bits());
+                    assert_eq!(a.beta.map(f64::to_bits), b.beta.map(f64::to_bits));
+                }
+            }
+        }
+    }
 
     fn custom() -> FlowLaw {
         FlowLaw::Forchheimer {

@@ -17,6 +17,13 @@ pub trait StiffProblem {
     fn dim(&self) -> usize;
     /// `f(t, y)` into `dy`.
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), StepFailure>;
+    /// `f(t, y)` where the caller will not ask for `∂f/∂y` at this point
+    /// (the Newton iterates of the inner stages, which never become a
+    /// step's start). A problem that evaluates its Jacobian alongside `f`
+    /// can skip it here; the default is [`StiffProblem::rhs`].
+    fn rhs_inner(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), StepFailure> {
+        self.rhs(t, y, dy)
+    }
     /// `f(t⁺, y)` into `dy`, just after the breakpoint `t`, for a problem
     /// whose right-hand side jumps there (a prescribed flux whose rate
     /// changes at a kink of its curve): returns `true` when it wrote `dy`.
@@ -504,7 +511,11 @@ fn newton_stage<P: StiffProblem>(
     for it in 0..o.max_newton {
         stats.newton_iterations += 1;
         stats.rhs_evaluations += 1;
-        problem.rhs(ti, &ws.stages[i], &mut ws.fy)?;
+        if i == S - 1 {
+            problem.rhs(ti, &ws.stages[i], &mut ws.fy)?;
+        } else {
+            problem.rhs_inner(ti, &ws.stages[i], &mut ws.fy)?;
+        }
         for m in 0..n {
             ws.r[m] = -(ws.stages[i][m] - ws.z[m] - hg * ws.fy[m]);
         }
