@@ -630,9 +630,9 @@ impl StiffProblem for ColumnOde<'_> {
         self.model.unknowns()
     }
 
-    /// DESIGN: every right-hand side assembles the Jacobian too (its
-    /// derivatives come out of the same flux evaluations, so it costs only
-    /// the additions), and `prepare` factors that Jacobian when the last
+    /// DESIGN: the last stage's right-hand sides assemble the Jacobian too
+    /// (its derivatives come out of the same flux evaluations; the inner
+    /// stages' iterates skip it, see `rhs_inner`), and `prepare` factors that Jacobian when the last
     /// right-hand side was at the same time and within [`JACOBIAN_REUSE`] of
     /// `y`. After an accepted step that is the last stage's last Newton
     /// iterate, within a hundredth of the error tolerance of the new state:
