@@ -23,7 +23,6 @@ pub mod material;
 pub mod mesh;
 pub mod physics;
 pub mod report;
-pub mod run3d;
 pub mod signals;
 pub mod solver;
 

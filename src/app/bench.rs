@@ -227,7 +227,7 @@ pub fn bench_3d(mesh: Option<&Path>, set: &[(String, String)]) -> Result<()> {
         println!(
             "\n{flow}: {} unknowns, {} steps ({} rejected), {} Newton, {} factorizations; assembly {:.1} s, factor {:.1} s, solve {:.1} s, wall {:.1} s, peak {:.0} MiB",
             pb.n, s.steps, s.rejected_steps, s.newton_iterations, s.factorizations, s.assembly_seconds, s.factor_seconds, s.solve_seconds, run.wall_seconds,
-            crate::run3d::peak_memory_mib().unwrap_or(f64::NAN)
+            crate::app::run3d::peak_memory_mib().unwrap_or(f64::NAN)
         );
         println!(
             "{:>7} {:>9} {:>9} {:>9} {:>9} {:>10} {:>10}",

@@ -1,8 +1,9 @@
 //! What the commands do, above the solvers and below the CLI's parsing:
-//! run, sweep, bench and check. (A 3D run's own loop is still `run3d`.)
+//! run (1D in `run`, 3D in `run3d`), sweep, bench and check.
 
 pub mod bench;
 pub mod check;
 pub mod run;
+pub mod run3d;
 pub mod sweep;
 pub mod units;

@@ -27,7 +27,7 @@ pub fn run_case(
     let loaded = case::load(path, set)?;
     let _claim = crate::io::claim_output(out)?;
     if loaded.case.model.kind == case::ModelKind::ThreeD {
-        let run = crate::run3d::run(&loaded, out, report)?;
+        let run = crate::app::run3d::run(&loaded, out, report)?;
         return run.failure.map_or(Ok(()), Err);
     }
     let setup = setup_of(&loaded)?;
@@ -36,8 +36,8 @@ pub fn run_case(
     }
     let _signals = crate::signals::Guard::install();
     io::write_running_summary(out, setup.t_end, &loaded.case)?;
-    let mut stream = io::HistoryStream::create(out);
-    let run = confined1d::run_observed(&setup, &mut |row| stream.push(row));
+    let mut stream = io::HistoryStream::create(out, io::HistoryColumns::paper());
+    let run = confined1d::run_observed(&setup, &mut |row| stream.push(row, &[]));
     let written = finish(&setup, &run, out, &loaded.case);
     // The first I/O error is the one reported (a later one masked it).
     if let Some(e) = stream.error.take() {

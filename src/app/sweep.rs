@@ -194,7 +194,7 @@ pub fn sweep_3d(
         // Each run keeps its own log; the sweep's shows one line per run.
         let mut quiet = Reporter::new(Verbosity::Quiet);
         let dir = run_folder(out, law, *k);
-        let (figures, result) = match crate::run3d::run(loaded, &dir, &mut quiet) {
+        let (figures, result) = match crate::app::run3d::run(loaded, &dir, &mut quiet) {
             Ok(run) => (Figures::of_3d(&run), run.failure.map_or(Ok(()), Err)),
             Err(e) => (Figures::none(), Err(e)),
         };

@@ -161,76 +161,6 @@ fn push_row(s: &mut String, cols: &[f64], last: Option<f64>) {
     s.push('\n');
 }
 
-/// history.csv as a run goes: the header, then one line per accepted step,
-/// each written by one `write` call, so that a killed run leaves a file
-/// whose every line is whole. The run's end replaces it atomically with the
-/// complete file. The first write error is kept and reported by the run.
-pub struct HistoryStream {
-    file: Option<std::fs::File>,
-    path: std::path::PathBuf,
-    pub error: Option<Error>,
-}
-
-impl HistoryStream {
-    pub fn create(dir: &Path) -> Self {
-        let path = dir.join("history.csv");
-        let mut stream = HistoryStream {
-            file: None,
-            path: path.clone(),
-            error: None,
-        };
-        match std::fs::File::create(&path) {
-            Ok(f) => {
-                stream.file = Some(f);
-                stream.write(format!("{HISTORY_HEADER}\n"));
-            }
-            Err(e) => stream.error = Some(Error::io(&path, e)),
-        }
-        stream
-    }
-
-    fn write(&mut self, line: String) {
-        use std::io::Write;
-        if let Some(f) = &mut self.file {
-            if let Err(e) = f.write_all(line.as_bytes()) {
-                self.error = Some(Error::io(&self.path, e));
-                self.file = None;
-            }
-        }
-    }
-
-    pub fn push(&mut self, r: &HistoryRow) {
-        let mut line = String::new();
-        push_row(&mut line, &history_cols(r), r.mean_beta);
-        self.write(line);
-    }
-}
-
-fn history_cols(r: &HistoryRow) -> [f64; 8] {
-    [
-        r.t,
-        r.load,
-        r.top_displacement,
-        r.top_outflow,
-        r.psc_bottom,
-        r.j_bottom,
-        r.p_bottom,
-        r.mean_f,
-    ]
-}
-
-pub const HISTORY_HEADER: &str =
-    "t,load,top_displacement,top_outflow,psc_bottom,j_bottom,p_bottom,mean_f,mean_beta";
-
-pub fn history_csv(rows: &[HistoryRow]) -> String {
-    let mut s = String::from(HISTORY_HEADER);
-    s.push('\n');
-    for r in rows {
-        push_row(&mut s, &history_cols(r), r.mean_beta);
-    }
-    s
-}
-
 pub const PROFILES_HEADER: &str = "t,Z,J,psc,p,zeta,Q,f,beta";
 
 pub fn profiles_csv(profiles: &[Profile], z: &[f64]) -> String {
@@ -295,47 +225,7 @@ impl Figures {
     }
 }
 
-/// summary.json
-#[derive(serde::Serialize)]
-pub struct Summary<'a, C: serde::Serialize> {
-    /// "completed" or "failed"
-    pub status: &'a str,
-    pub error: Option<String>,
-    pub t_end: f64,
-    /// the last time reached (= t_end when completed)
-    pub t_reached: f64,
-    #[serde(flatten)]
-    pub figures: Figures,
-    /// uniform steady state J∞: the root of Psc(J) = T̄(t_end)
-    pub j_steady: Option<f64>,
-    pub steps: usize,
-    pub rejected_steps: usize,
-    pub newton_iterations: usize,
-    pub jacobians: usize,
-    pub wall_seconds: f64,
-    pub nodes: usize,
-    /// the case after overrides and defaults
-    pub case: &'a C,
-}
-
-/// summary.json of a run that has just started: `status = "running"`, so a
-/// folder whose run was killed says so.
-pub fn write_running_summary<C: serde::Serialize>(dir: &Path, t_end: f64, case: &C) -> Result<()> {
-    let json = serde_json::json!({
-        "status": "running",
-        "t_end": t_end,
-        "t_reached": 0.0,
-        "case": case,
-    });
-    write_atomic(
-        &dir.join("summary.json"),
-        serde_json::to_string_pretty(&json)
-            .expect("summary serializes")
-            .as_bytes(),
-    )
-}
-
-/// Write history.csv, profiles.csv and summary.json into `dir`.
+/// Write a 1D run's history.csv, profiles.csv and summary.json into `dir`.
 pub fn write_run<C: serde::Serialize>(
     dir: &Path,
     run: &Run,
@@ -344,33 +234,30 @@ pub fn write_run<C: serde::Serialize>(
     j_steady: Option<f64>,
     case: &C,
 ) -> Result<()> {
-    write_atomic(
-        &dir.join("history.csv"),
-        history_csv(&run.history).as_bytes(),
-    )?;
+    use super::history::{status_of, write_summary, HistoryColumns, Summary};
+    let history = HistoryColumns::paper().csv(run.history.iter().map(|r| (r, Vec::new())));
+    write_atomic(&dir.join("history.csv"), history.as_bytes())?;
     write_atomic(
         &dir.join("profiles.csv"),
         profiles_csv(&run.profiles, z).as_bytes(),
     )?;
+    let mut details = serde_json::Map::new();
+    // uniform steady state J∞: the root of Psc(J) = T̄(t_end)
+    details.insert("j_steady".into(), j_steady.into());
+    details.insert("jacobians".into(), run.stats.jacobians.into());
+    details.insert("nodes".into(), z.len().into());
     let summary = Summary {
-        status: match &run.failure {
-            None => "completed",
-            Some(Error::Interrupted { .. }) => "interrupted",
-            Some(_) => "failed",
-        },
+        status: status_of(run.failure.as_ref()),
         error: run.failure.as_ref().map(|e| e.to_string()),
         t_end,
         t_reached: run.history.last().map_or(0.0, |r| r.t),
         figures: Figures::of(run),
-        j_steady,
         steps: run.stats.steps,
         rejected_steps: run.stats.rejected_steps,
         newton_iterations: run.stats.newton_iterations,
-        jacobians: run.stats.jacobians,
         wall_seconds: run.wall_seconds,
-        nodes: z.len(),
+        details,
         case,
     };
-    let json = serde_json::to_string_pretty(&summary).expect("summary serializes");
-    write_atomic(&dir.join("summary.json"), json.as_bytes())
+    write_summary(dir, &summary)
 }

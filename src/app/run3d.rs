@@ -1,4 +1,4 @@
-//! Running a 3D case: the solve, its files, its report. Called by the CLI.
+//! `biphasic run` of a 3D case: the solve, its files, its report.
 
 use crate::case::LoadedCase;
 use crate::error::Result;
@@ -7,7 +7,6 @@ use crate::physics::postprocess::CellFields;
 use crate::physics::stepping::{self, Row3d, Run3d};
 use crate::physics::Problem3d;
 use crate::report::Reporter;
-use std::fmt::Write as _;
 use std::path::Path;
 
 /// Peak resident memory of this process (MiB), from /proc (Linux).
@@ -18,40 +17,18 @@ pub fn peak_memory_mib() -> Option<f64> {
     Some(kb / 1024.0)
 }
 
-fn history_csv(rows: &[Row3d], groups: &[String]) -> String {
-    let mut s = String::from(io::HISTORY_HEADER);
-    s.push_str(",dt,newton_iterations");
-    for g in groups {
-        let _ = write!(s, ",{g}");
-    }
-    s.push('\n');
-    let num = |v: f64| {
-        if v.is_finite() {
-            format!("{v:e}")
-        } else {
-            String::new()
-        }
-    };
-    for r in rows {
-        let h = &r.row;
-        let cols = [
-            h.t,
-            h.load,
-            h.top_displacement,
-            h.top_outflow,
-            h.psc_bottom,
-            h.j_bottom,
-            h.p_bottom,
-            h.mean_f,
-        ];
-        let mut line: Vec<String> = cols.iter().map(|&v| num(v)).collect();
-        line.push(h.mean_beta.map_or(String::new(), num));
-        line.push(num(r.dt));
-        line.push(r.newton.to_string());
-        line.extend(r.groups.iter().map(|&v| num(v)));
-        let _ = writeln!(s, "{}", line.join(","));
-    }
-    s
+/// history.csv's columns of a 3D run: the paper's, the step and its Newton
+/// iterations, then every group's and probe's observables.
+fn history_columns(group_labels: &[String]) -> io::HistoryColumns {
+    let mut extra = vec!["dt".to_string(), "newton_iterations".to_string()];
+    extra.extend(group_labels.iter().cloned());
+    io::HistoryColumns::with(extra)
+}
+
+fn cells(r: &Row3d) -> Vec<io::Cell> {
+    let mut c = vec![io::Cell::Number(r.dt), io::Cell::Count(r.newton)];
+    c.extend(r.groups.iter().map(|&v| io::Cell::Number(v)));
+    c
 }
 
 fn write_fields(path: &Path, pb: &Problem3d, x: &[f64], f: &CellFields) -> Result<()> {
@@ -149,20 +126,9 @@ pub fn run(loaded: &LoadedCase, out: &Path, report: &mut Reporter) -> Result<Run
     // every accepted step, so SIGKILL loses at most the step under way.
     // SIGINT/SIGTERM end the run between steps, as "interrupted".
     let _signals = crate::signals::Guard::install();
-    io::write_atomic(
-        &out.join("summary.json"),
-        serde_json::to_string_pretty(&serde_json::json!({
-            "status": "running",
-            "t_end": pb.setup.controls.t_end,
-            "t_reached": 0.0,
-            "case": &loaded.case,
-        }))
-        .expect("json")
-        .as_bytes(),
-    )?;
+    io::write_running_summary(out, pb.setup.controls.t_end, &loaded.case)?;
     let group_labels = crate::physics::observe::GroupObservables::new(&pb).labels();
-    let mut rows: Vec<Row3d> = Vec::new();
-    let mut stream_error: Option<crate::error::Error> = None;
+    let mut stream = io::HistoryStream::create(out, history_columns(&group_labels));
     let mut entries: Vec<(f64, String)> = Vec::new();
     let out_dir = out.to_path_buf();
     let mut index = 0usize;
@@ -188,13 +154,7 @@ pub fn run(loaded: &LoadedCase, out: &Path, report: &mut Reporter) -> Result<Run
     };
     let mut on_step = |row: Option<&Row3d>, stats: &stepping::Stats3d| {
         if let Some(row) = row {
-            rows.push(row.clone());
-            if stream_error.is_none() {
-                let csv = history_csv(&rows, &group_labels);
-                if let Err(e) = io::write_atomic(&out_dir.join("history.csv"), csv.as_bytes()) {
-                    stream_error = Some(e);
-                }
-            }
+            stream.push(&row.row, &cells(row));
         }
         let mut r = report_cell.borrow_mut();
         match row {
@@ -222,19 +182,12 @@ pub fn run(loaded: &LoadedCase, out: &Path, report: &mut Reporter) -> Result<Run
     drop(on_step);
     report.finish_bar();
     // The first I/O error is the one reported (a later one masked it).
-    if let Some(e) = stream_error {
+    if let Some(e) = stream.error.take() {
         run.failure.get_or_insert(e);
     }
-    io::write_atomic(
-        &out.join("history.csv"),
-        history_csv(&run.history, &run.group_labels).as_bytes(),
-    )?;
-    let last = run.history.last().map(|r| r.row.clone());
-    let status = match &run.failure {
-        None => "completed",
-        Some(crate::error::Error::Interrupted { .. }) => "interrupted",
-        Some(_) => "failed",
-    };
+    let table =
+        history_columns(&run.group_labels).csv(run.history.iter().map(|r| (&r.row, cells(r))));
+    io::write_atomic(&out.join("history.csv"), table.as_bytes())?;
     // A reaction over its group's area is the traction the support
     // exerts (reference P2 area, m², as the history's group means use).
     let mesh = &pb.setup.mesh;
@@ -245,26 +198,11 @@ pub fn run(loaded: &LoadedCase, out: &Path, report: &mut Reporter) -> Result<Run
             (mesh.groups[g].name.clone(), area.into())
         })
         .collect();
-    let summary = serde_json::json!({
-        "status": status,
-        "error": run.failure.as_ref().map(|e| e.to_string()),
-        "t_end": t_end,
-        "t_reached": last.as_ref().map_or(0.0, |r| r.t),
-        "mean_f": run.mean_f,
-        "mean_beta": run.mean_beta,
-        "top_outflow_peak": run.history.iter().map(|r| r.row.top_outflow).filter(|v| v.is_finite()).fold(f64::NEG_INFINITY, f64::max),
-        "top_displacement_end": last.as_ref().map(|r| r.top_displacement),
-        "j_bottom_end": last.as_ref().map(|r| r.j_bottom),
-        "psc_bottom_end": last.as_ref().map(|r| r.psc_bottom),
-        "p_bottom_end": last.as_ref().map(|r| r.p_bottom),
-        "steps": run.stats.steps,
-        "rejected_steps": run.stats.rejected_steps,
-        "newton_iterations": run.stats.newton_iterations,
+    let details = serde_json::json!({
         "factorizations": run.stats.factorizations,
         "assembly_seconds": run.stats.assembly_seconds,
         "factor_seconds": run.stats.factor_seconds,
         "solve_seconds": run.stats.solve_seconds,
-        "wall_seconds": run.wall_seconds,
         "peak_memory_mib": peak_memory_mib(),
         "linear_fallback": pb.linear_fallback,
         "unknowns": pb.n,
@@ -273,14 +211,24 @@ pub fn run(loaded: &LoadedCase, out: &Path, report: &mut Reporter) -> Result<Run
         "nodes": pb.setup.mesh.nodes.len(),
         "elements": pb.setup.mesh.tets.len(),
         "group_areas": group_areas,
-        "case": &loaded.case,
     });
-    io::write_atomic(
-        &out.join("summary.json"),
-        serde_json::to_string_pretty(&summary)
-            .expect("json")
-            .as_bytes(),
-    )?;
+    let summary = io::Summary {
+        status: io::status_of(run.failure.as_ref()),
+        error: run.failure.as_ref().map(|e| e.to_string()),
+        t_end,
+        t_reached: run.history.last().map_or(0.0, |r| r.row.t),
+        figures: io::Figures::of_3d(&run),
+        steps: run.stats.steps,
+        rejected_steps: run.stats.rejected_steps,
+        newton_iterations: run.stats.newton_iterations,
+        wall_seconds: run.wall_seconds,
+        details: match details {
+            serde_json::Value::Object(m) => m,
+            _ => unreachable!("a JSON object"),
+        },
+        case: &loaded.case,
+    };
+    io::write_summary(out, &summary)?;
     let s = &run.stats;
     report.line(format!(
         "  {} steps ({} rejected), {} Newton iterations, {} factorizations; assembly {:.1} s, factorization {:.1} s, solve {:.1} s; wall {:.1} s, peak memory {:.0} MiB",
