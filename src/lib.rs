@@ -12,6 +12,7 @@
 
 pub mod analytical;
 pub mod app;
+pub mod bc;
 pub mod case;
 pub mod cli;
 pub mod confined1d;

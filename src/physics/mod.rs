@@ -8,7 +8,6 @@ pub mod postprocess;
 pub mod problem;
 pub mod rigid;
 pub mod stepping;
-pub mod surface;
 
 pub use element::{History, LOCAL_DOFS};
 pub use problem::{Problem3d, Setup3d};

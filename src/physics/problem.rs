@@ -10,10 +10,7 @@
 #![allow(non_snake_case)]
 
 use super::element::{deformation_gradient, kernel, History, LocalMatrix, Tangent, LOCAL_DOFS};
-use super::surface::follower_pressure;
 use crate::error::{Error, Result};
-use crate::fe::basis::tri_p2;
-use crate::fe::quadrature::tri_degree4;
 use crate::fe::ElementGeometry;
 use crate::load::LoadCurve;
 use crate::material::Mixture;
@@ -21,90 +18,10 @@ use crate::mesh::Mesh;
 use crate::solver::linear::LinearSolver;
 use crate::solver::sparse::LinearKind;
 use crate::solver::sparse::SparseMatrix;
-use nalgebra::{Matrix3x2, Vector3};
+use nalgebra::Vector3;
 use rayon::prelude::*;
 
-/// How a boundary value varies in time.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Magnitude {
-    /// the case's `[load]` curve: T̄(t) for a traction, −T̄(t) (compression
-    /// positive) for a follower pressure
-    Load,
-    /// `value`, times the named curve at t when there is one
-    Value { value: f64, curve: Option<usize> },
-}
-
-/// A boundary condition on a surface group (resolved from the case).
-#[derive(Clone, Debug)]
-pub enum Boundary {
-    /// Components (x, y, z) of u held at `value` (m), times `curve(t)` if given.
-    Displacement {
-        group: usize,
-        components: [bool; 3],
-        value: [f64; 3],
-        curve: Option<usize>,
-    },
-    /// p = value (Pa), times `curve(t)` if given: a drained face when 0.
-    Pressure {
-        group: usize,
-        value: f64,
-        curve: Option<usize>,
-    },
-    /// Nominal traction `magnitude(t) · direction` per reference area [50b].
-    Traction {
-        group: usize,
-        direction: Vector3<f64>,
-        magnitude: Magnitude,
-    },
-    /// A pressure on the current surface: force −p_f n da.
-    FollowerPressure { group: usize, magnitude: Magnitude },
-    /// Prescribed outward material flux Q·N (m/s).
-    NormalFlux { group: usize, magnitude: Magnitude },
-    /// Zero displacement along the unit `normal` of an inclined planar
-    /// group, by a penalty (axis-aligned planes fix the component instead).
-    NormalPenalty { group: usize, normal: Vector3<f64> },
-    /// A rigid platen on a surface group: it moves as one body along the
-    /// coordinate axis `axis` (0, 1, 2), so the group's nodes share one
-    /// displacement along it. `bonded` holds the other two components at 0
-    /// (no slip); otherwise they are free (frictionless). A drained platen
-    /// is a `Pressure` condition on the same group besides this one.
-    Platen {
-        group: usize,
-        axis: usize,
-        bonded: bool,
-        control: PlatenControl,
-        /// the displacement (m) or force (N, along +axis), times `curve(t)`
-        value: f64,
-        curve: Option<usize>,
-    },
-}
-
-/// What drives a rigid platen along its axis.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum PlatenControl {
-    /// its displacement: stress relaxation
-    Displacement,
-    /// the total force it applies: creep
-    Force,
-}
-
-/// The external loads, assembled once into vectors per unit magnitude.
-#[derive(Clone, Debug, Default)]
-pub struct Loads {
-    /// ∫ N_a direction dA per unit traction (global, u part), with its
-    /// magnitude and group
-    traction: Vec<(Vec<f64>, Magnitude, usize)>,
-    /// ∫ ψ dA per unit outflux (global, p part), to be multiplied by Δt_eff
-    flux: Vec<(Vec<f64>, Magnitude)>,
-    /// faces under a follower pressure: nodes, orientation sign, magnitude, group
-    follower: Vec<([usize; 6], f64, Magnitude, usize)>,
-    /// the curve that scales each prescribed unknown's value, if any
-    fixed_curve: Vec<Option<usize>>,
-    /// nodes held on an inclined plane: (node, unit normal, group)
-    penalty: Vec<(usize, Vector3<f64>, usize)>,
-    /// force-driven platens: one of their shared unknowns, the force, the group
-    platen_force: Vec<(usize, Magnitude, usize)>,
-}
+pub use crate::bc::{Boundary, Magnitude, PlatenControl};
 
 /// Newton and time-step controls.
 #[derive(Clone, Debug)]
@@ -249,15 +166,15 @@ pub struct Problem3d {
     pub n_free: usize,
     /// the first global unknown of each free index (it tells u from p)
     free_first: Vec<usize>,
-    /// sets of global unknowns that move together (force-driven platens)
-    links: Vec<Vec<usize>>,
     /// the 34 global unknowns of each element
     dofs: Vec<[usize; LOCAL_DOFS]>,
     /// value positions of each element's 34×34 block (u32::MAX: not free)
     positions: Vec<Vec<u32>>,
     pub matrix: SparseMatrix,
-    /// external loads and the curves of prescribed values
-    loads: Loads,
+    /// what the boundary conditions hold (values, curves, shared unknowns)
+    constraints: crate::bc::Constraints,
+    /// what they add to the system (loads, follower pressures, penalties)
+    operators: crate::bc::Operators,
     /// the linear solver of Newton's systems (faer's LDLᵀ or LU)
     pub linear: Box<dyn LinearSolver>,
     /// residual scales: force (N) and volume (m³)
@@ -291,17 +208,6 @@ pub enum NewtonKind {
     Modified,
 }
 
-/// Map `(s,t)` on a 6-node face to position, `dA` vector (area-weighted normal).
-fn face_point(x: &[Vector3<f64>; 6], s: &nalgebra::Vector2<f64>) -> ([f64; 6], Vector3<f64>) {
-    let (n, d) = tri_p2(s);
-    let mut jac = Matrix3x2::zeros();
-    for a in 0..6 {
-        jac += x[a] * d[a].transpose();
-    }
-    let da = jac.column(0).cross(&jac.column(1));
-    (n, da)
-}
-
 impl Problem3d {
     pub fn new(setup: Setup3d) -> Result<Self> {
         let mesh = &setup.mesh;
@@ -328,175 +234,19 @@ impl Problem3d {
         }
         let n_u = 3 * nn;
         let n = n_u + vertex_nodes.len();
-        let mut fixed = vec![None; n];
-        let mut loads = Loads {
-            fixed_curve: vec![None; n],
-            ..Default::default()
+        let numbering = crate::bc::Numbering {
+            n_u,
+            n,
+            vertex_of: &vertex_of,
         };
-        let mut links = Vec::new();
-        let (tq, tw) = tri_degree4();
-        // The tet that owns each boundary face, to orient follower pressures outward.
-        let mut owner: std::collections::HashMap<[usize; 3], usize> =
-            std::collections::HashMap::new();
-        for (e, t) in mesh.tets.iter().enumerate() {
-            for face in [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]] {
-                let mut key = [t[face[0]], t[face[1]], t[face[2]]];
-                key.sort_unstable();
-                owner.insert(key, e);
-            }
-        }
-        for b in &setup.boundaries {
-            match *b {
-                Boundary::Displacement {
-                    group,
-                    components,
-                    value,
-                    curve,
-                } => {
-                    for node in mesh.group_nodes(group) {
-                        for i in 0..3 {
-                            if components[i] {
-                                fixed[3 * node + i] = Some(value[i]);
-                                loads.fixed_curve[3 * node + i] = curve;
-                            }
-                        }
-                    }
-                }
-                Boundary::Pressure {
-                    group,
-                    value,
-                    curve,
-                } => {
-                    for node in mesh.group_nodes(group) {
-                        if let Some(v) = vertex_of[node] {
-                            fixed[n_u + v] = Some(value);
-                            loads.fixed_curve[n_u + v] = curve;
-                        }
-                    }
-                }
-                Boundary::Traction {
-                    group,
-                    direction,
-                    magnitude,
-                } => {
-                    let mut unit = vec![0.0; n];
-                    for f in mesh.faces.iter().filter(|f| f.group == group) {
-                        let x: [Vector3<f64>; 6] = std::array::from_fn(|a| mesh.nodes[f.nodes[a]]);
-                        for (s, w) in tq.iter().zip(&tw) {
-                            let (nv, da) = face_point(&x, s);
-                            for a in 0..6 {
-                                for i in 0..3 {
-                                    unit[3 * f.nodes[a] + i] +=
-                                        w * nv[a] * da.norm() * direction[i];
-                                }
-                            }
-                        }
-                    }
-                    loads.traction.push((unit, magnitude, group));
-                }
-                Boundary::FollowerPressure { group, magnitude } => {
-                    for f in mesh.faces.iter().filter(|f| f.group == group) {
-                        let mut key = [f.nodes[0], f.nodes[1], f.nodes[2]];
-                        key.sort_unstable();
-                        let e = *owner.get(&key).ok_or_else(|| Error::Mesh {
-                            path: "mesh".into(),
-                            message: format!(
-                                "a face of group {:?} is not a face of any tetrahedron",
-                                mesh.groups[group].name
-                            ),
-                        })?;
-                        let x: [Vector3<f64>; 6] = std::array::from_fn(|a| mesh.nodes[f.nodes[a]]);
-                        let (_, da) = face_point(&x, &nalgebra::Vector2::new(1.0 / 3.0, 1.0 / 3.0));
-                        let centre = (x[0] + x[1] + x[2]) / 3.0;
-                        let inside = mesh.tets[e][..4]
-                            .iter()
-                            .fold(Vector3::zeros(), |s, &c| s + mesh.nodes[c])
-                            / 4.0;
-                        let sign = if da.dot(&(centre - inside)) >= 0.0 {
-                            1.0
-                        } else {
-                            -1.0
-                        };
-                        loads.follower.push((f.nodes, sign, magnitude, group));
-                    }
-                }
-                Boundary::NormalFlux { group, magnitude } => {
-                    let mut unit = vec![0.0; n];
-                    for f in mesh.faces.iter().filter(|f| f.group == group) {
-                        let x: [Vector3<f64>; 6] = std::array::from_fn(|a| mesh.nodes[f.nodes[a]]);
-                        for (s, w) in tq.iter().zip(&tw) {
-                            let (_, da) = face_point(&x, s);
-                            let l = [1.0 - s.x - s.y, s.x, s.y]; // P1 on the face corners
-                            for c in 0..3 {
-                                if let Some(v) = vertex_of[f.nodes[c]] {
-                                    unit[n_u + v] += w * l[c] * da.norm();
-                                }
-                            }
-                        }
-                    }
-                    loads.flux.push((unit, magnitude));
-                }
-                Boundary::NormalPenalty { group, normal } => {
-                    for node in mesh.group_nodes(group) {
-                        loads.penalty.push((node, normal, group));
-                    }
-                }
-                Boundary::Platen {
-                    group,
-                    axis,
-                    bonded,
-                    control,
-                    value,
-                    curve,
-                } => {
-                    let nodes = mesh.group_nodes(group);
-                    for &node in &nodes {
-                        for i in (0..3).filter(|&i| bonded && i != axis) {
-                            fixed[3 * node + i] = Some(0.0);
-                        }
-                    }
-                    match control {
-                        PlatenControl::Displacement => {
-                            for &node in &nodes {
-                                fixed[3 * node + axis] = Some(value);
-                                loads.fixed_curve[3 * node + axis] = curve;
-                            }
-                        }
-                        PlatenControl::Force => {
-                            let dofs: Vec<usize> = nodes.iter().map(|&a| 3 * a + axis).collect();
-                            if let Some(&first) = dofs.first() {
-                                loads.platen_force.push((
-                                    first,
-                                    Magnitude::Value { value, curve },
-                                    group,
-                                ));
-                                links.push(dofs);
-                            }
-                        }
-                    }
-                }
-            }
-        }
-        // A shared unknown cannot also be held: the platen would be both
-        // driven by its force and pinned (validation names the boundaries).
-        if let Some(i) = links.iter().flatten().find(|&&i| fixed[i].is_some()) {
-            let x = mesh.nodes[i / 3];
-            return Err(Error::Mesh {
-                path: "mesh".into(),
-                message: format!(
-                    "the node at {} of a force-driven platen is also held along its axis by another boundary",
-                    format_mm(&[x.x, x.y, x.z])
-                ),
-            });
-        }
+        let (constraints, operators) = crate::bc::resolve(mesh, &setup.boundaries, numbering)?;
         Self::with_constraints(
             setup,
             geometry,
             vertex_of,
             vertex_nodes,
-            fixed,
-            links,
-            loads,
+            constraints,
+            operators,
         )
     }
 
@@ -514,18 +264,18 @@ impl Problem3d {
             geometry,
             vertex_of,
             vertex_nodes,
-            links,
-            loads,
+            mut constraints,
+            operators,
             ..
         } = base;
+        constraints.fixed = fixed;
         Self::with_constraints(
             setup,
             geometry,
             vertex_of,
             vertex_nodes,
-            fixed,
-            links,
-            loads,
+            constraints,
+            operators,
         )
     }
 
@@ -535,10 +285,11 @@ impl Problem3d {
         geometry: Vec<ElementGeometry>,
         vertex_of: Vec<Option<usize>>,
         vertex_nodes: Vec<usize>,
-        fixed: Vec<Option<f64>>,
-        links: Vec<Vec<usize>>,
-        loads: Loads,
+        constraints: crate::bc::Constraints,
+        mut operators: crate::bc::Operators,
     ) -> Result<Self> {
+        let fixed = constraints.fixed.clone();
+        let links = &constraints.links;
         let mesh = &setup.mesh;
         let nn = mesh.nodes.len();
         let n_u = 3 * nn;
@@ -623,8 +374,12 @@ impl Problem3d {
             .map(|&i| if i < n_u { 1 } else { -1 })
             .collect();
         let linear = crate::solver::linear::faer(setup.controls.linear, signs);
+        let scale_u = hm * length_scale * length_scale;
+        // The inclined-plane penalty k = 1e6 Hm L (N/m): n·u stays ~1e-6 of
+        // the displacement scale.
+        operators.penalty.stiffness = 1e6 * scale_u / length_scale;
         Ok(Self {
-            scale_u: hm * length_scale * length_scale,
+            scale_u,
             scale_p: volume,
             length_scale,
             setup,
@@ -637,11 +392,11 @@ impl Problem3d {
             free,
             n_free,
             free_first,
-            links,
             dofs,
             positions,
             matrix,
-            loads,
+            constraints,
+            operators,
             linear,
             assembly_seconds: 0.0,
             newton_log: Vec::new(),
@@ -722,92 +477,35 @@ impl Problem3d {
             }
             start = end;
         }
-        // External loads: R_u −= T(t) ∫ N direction dA; R_p += Δt ∫ ψ Q̄(t) dA.
-        for (unit, m, _) in &self.loads.traction {
-            let s = self.magnitude(*m, t, 1.0);
-            r.iter_mut().zip(unit).for_each(|(ri, ui)| *ri -= s * ui);
-        }
-        for (unit, m) in &self.loads.flux {
-            let s = self.magnitude(*m, t, 1.0) * history.dt_eff;
-            r.iter_mut().zip(unit).for_each(|(ri, ui)| *ri += s * ui);
-        }
-        // A platen's force acts on its one shared unknown (`free_residual`
-        // sums the rows that share it).
-        for &(i, m, _) in &self.loads.platen_force {
-            r[i] -= self.magnitude(m, t, 1.0);
-        }
-        // Follower pressure on the current surface (see physics::surface).
-        let symmetric = self.setup.controls.linear == LinearKind::Ldlt;
-        for &(nodes, sign, m, _) in &self.loads.follower {
-            let p = self.magnitude(m, t, -1.0);
-            let xf: [Vector3<f64>; 6] = std::array::from_fn(|a| {
-                mesh.nodes[nodes[a]]
-                    + Vector3::new(x[3 * nodes[a]], x[3 * nodes[a] + 1], x[3 * nodes[a] + 2])
-            });
-            let (rf, kf) = follower_pressure(&xf, p, sign);
-            for a in 0..6 {
-                for i in 0..3 {
-                    r[3 * nodes[a] + i] += rf[3 * a + i];
-                }
-            }
-            if tangent {
-                // LDLᵀ needs a symmetric matrix: keep the symmetric part.
-                let kf = if symmetric {
-                    (kf + kf.transpose()) * 0.5
-                } else {
-                    kf
-                };
-                for a in 0..6 {
-                    for i in 0..3 {
-                        let row = self.free[3 * nodes[a] + i];
-                        if row == usize::MAX {
-                            continue;
-                        }
-                        for c in 0..6 {
-                            for k in 0..3 {
-                                let col = self.free[3 * nodes[c] + k];
-                                if col != usize::MAX {
-                                    let pos = self
-                                        .matrix
-                                        .position(row, col)
-                                        .expect("face nodes share a tet");
-                                    self.matrix.values[pos] += kf[(3 * a + i, 3 * c + k)];
-                                }
-                            }
-                        }
-                    }
-                }
-            }
-        }
-        // Inclined planes: R += k (n·u) n, K += k n⊗n (the term is positive
-        // definite: LU and the quasi-definite LDLᵀ are both unaffected).
-        let kp = self.penalty_stiffness();
-        for &(node, n, _) in &self.loads.penalty {
-            let u = Vector3::new(x[3 * node], x[3 * node + 1], x[3 * node + 2]);
-            let un = n.dot(&u);
-            for i in 0..3 {
-                r[3 * node + i] += kp * un * n[i];
-            }
-            if tangent {
-                for i in 0..3 {
-                    for k in 0..3 {
-                        let (row, col) = (self.free[3 * node + i], self.free[3 * node + k]);
-                        if row != usize::MAX && col != usize::MAX {
-                            let pos = self.matrix.position(row, col).expect("one node");
-                            self.matrix.values[pos] += kp * n[i] * n[k];
-                        }
-                    }
-                }
-            }
+        // The boundary operators (bc/): loads, fluxes, a platen's force on
+        // its shared unknown (`free_residual` sums the rows that share it),
+        // follower pressures and inclined planes.
+        let time = crate::bc::Clock {
+            t,
+            load: &self.setup.load,
+            curves: &self.setup.curves,
+        };
+        self.operators
+            .residual(mesh, x, &time, history.dt_eff, &mut r);
+        if tangent {
+            let symmetric = self.setup.controls.linear == LinearKind::Ldlt;
+            let mut sink = FreeTangent {
+                free: &self.free,
+                matrix: &mut self.matrix,
+            };
+            self.operators.tangent(mesh, x, &time, symmetric, &mut sink);
         }
         self.assembly_seconds += clock.elapsed().as_secs_f64();
         Ok(r)
     }
 
-    /// The inclined-plane penalty k = 1e6 Hm L (N/m): n·u stays ~1e-6 of
-    /// the displacement scale.
-    fn penalty_stiffness(&self) -> f64 {
-        1e6 * self.scale_u / self.length_scale
+    /// The time `t` with the case's curves, for the boundary operators.
+    fn clock(&self, t: f64) -> crate::bc::Clock<'_> {
+        crate::bc::Clock {
+            t,
+            load: &self.setup.load,
+            curves: &self.setup.curves,
+        }
     }
 
     /// The total force (N) the loads of the conditions on `group` apply to
@@ -816,47 +514,8 @@ impl Problem3d {
     /// force (the penalty's). Reactions of held components are not in it:
     /// they are the residual of those rows.
     pub fn applied_force(&self, group: usize, x: &[f64], t: f64) -> Vector3<f64> {
-        let mut f = Vector3::zeros();
-        for (unit, m, _) in self.loads.traction.iter().filter(|l| l.2 == group) {
-            let s = self.magnitude(*m, t, 1.0);
-            for (k, v) in unit[..self.n_u].iter().enumerate() {
-                f[k % 3] += s * v;
-            }
-        }
-        let mesh = &self.setup.mesh;
-        for &(nodes, sign, m, _) in self.loads.follower.iter().filter(|l| l.3 == group) {
-            let xf: [Vector3<f64>; 6] = std::array::from_fn(|a| {
-                mesh.nodes[nodes[a]]
-                    + Vector3::new(x[3 * nodes[a]], x[3 * nodes[a] + 1], x[3 * nodes[a] + 2])
-            });
-            // the residual carries +rf: the force on the body is −rf
-            let (rf, _) = follower_pressure(&xf, self.magnitude(m, t, -1.0), sign);
-            for k in 0..18 {
-                f[k % 3] -= rf[k];
-            }
-        }
-        for &(i, m, _) in self.loads.platen_force.iter().filter(|l| l.2 == group) {
-            f[i % 3] += self.magnitude(m, t, 1.0);
-        }
-        let kp = self.penalty_stiffness();
-        for &(node, n, _) in self.loads.penalty.iter().filter(|l| l.2 == group) {
-            let u = Vector3::new(x[3 * node], x[3 * node + 1], x[3 * node + 2]);
-            f -= n * (kp * n.dot(&u));
-        }
-        f
-    }
-
-    /// The value of a boundary magnitude at `t`; `load_sign` turns the
-    /// `[load]` traction into the quantity (−1 for a follower pressure).
-    fn magnitude(&self, m: Magnitude, t: f64, load_sign: f64) -> f64 {
-        match m {
-            Magnitude::Load => load_sign * self.setup.load.traction(t),
-            Magnitude::Value { value, curve: None } => value,
-            Magnitude::Value {
-                value,
-                curve: Some(c),
-            } => value * self.setup.curves[c].traction(t),
-        }
+        self.operators
+            .applied_force(&self.setup.mesh, group, x, &self.clock(t))
     }
 
     /// The residual of each free unknown: the rows of the global unknowns
@@ -1083,13 +742,26 @@ impl Problem3d {
 
     /// Set prescribed unknowns to their values at time `t`.
     pub fn apply_prescribed(&self, x: &mut [f64], t: f64) {
-        for (i, f) in self.fixed.iter().enumerate() {
-            if let Some(v) = f {
-                x[i] = match self.loads.fixed_curve.get(i).copied().flatten() {
-                    Some(c) => v * self.setup.curves[c].traction(t),
-                    None => *v,
-                };
-            }
+        self.constraints.apply(x, &self.clock(t));
+    }
+}
+
+/// The boundary operators' tangent into the free matrix: rows and columns
+/// of prescribed unknowns are dropped, shared ones land on their one entry.
+struct FreeTangent<'a> {
+    free: &'a [usize],
+    matrix: &'a mut SparseMatrix,
+}
+
+impl crate::bc::TangentSink for FreeTangent<'_> {
+    fn add(&mut self, row: usize, col: usize, value: f64) {
+        let (r, c) = (self.free[row], self.free[col]);
+        if r != usize::MAX && c != usize::MAX {
+            let pos = self
+                .matrix
+                .position(r, c)
+                .expect("a boundary operator couples unknowns of one element");
+            self.matrix.values[pos] += value;
         }
     }
 }
