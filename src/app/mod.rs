@@ -5,5 +5,6 @@ pub mod bench;
 pub mod check;
 pub mod run;
 pub mod run3d;
+pub mod setup;
 pub mod sweep;
 pub mod units;

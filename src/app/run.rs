@@ -1,4 +1,4 @@
-//! `biphasic run` of a 1D case (a 3D case goes to `run3d`), with its files
+//! `biphasic run` of a case: a 1D run here (a 3D one in `run3d`), with its files
 //! and log.
 
 use crate::case::{self, LoadedCase};
@@ -25,12 +25,15 @@ pub fn run_case(
     report: &mut Reporter,
 ) -> Result<()> {
     let loaded = case::load(path, set)?;
-    let _claim = crate::io::claim_output(out)?;
+    // The case is checked (and a 3D mesh read) before the folder is claimed.
     if loaded.case.model.kind == case::ModelKind::ThreeD {
-        let run = crate::app::run3d::run(&loaded, out, report)?;
+        let setup = loaded.case.setup_3d(&loaded.path)?;
+        let _claim = crate::io::claim_output(out)?;
+        let run = crate::app::run3d::run(&loaded, setup, out, report)?;
         return run.failure.map_or(Ok(()), Err);
     }
     let setup = setup_of(&loaded)?;
+    let _claim = crate::io::claim_output(out)?;
     for w in crate::app::check::case_warnings_1d(&setup) {
         report.line(format!("warning: {w}"));
     }

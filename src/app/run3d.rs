@@ -105,8 +105,12 @@ fn write_fields(path: &Path, pb: &Problem3d, x: &[f64], f: &CellFields) -> Resul
 
 /// Solve a 3D case and write `result.pvd` + `.vtu` files, `history.csv`,
 /// `summary.json` and `run.log` into `out`.
-pub fn run(loaded: &LoadedCase, out: &Path, report: &mut Reporter) -> Result<Run3d> {
-    let setup = loaded.case.setup_3d(&loaded.path)?;
+pub fn run(
+    loaded: &LoadedCase,
+    setup: crate::physics::Setup3d,
+    out: &Path,
+    report: &mut Reporter,
+) -> Result<Run3d> {
     for w in crate::app::check::case_warnings_3d(&setup) {
         report.line(format!("warning: {w}"));
     }

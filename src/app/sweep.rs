@@ -170,7 +170,8 @@ pub fn sweep_3d(
     out: &Path,
     report: &mut Reporter,
 ) -> Result<Vec<SweepOutcome>> {
-    let prepared: Vec<(String, f64, LoadedCase)> = runs
+    // Each run's setup is built here, once (its mesh read once).
+    let mut prepared: Vec<(String, f64, LoadedCase, Option<crate::physics::Setup3d>)> = runs
         .iter()
         .map(|(law, k)| {
             let c = parse(law, *k)?;
@@ -180,21 +181,19 @@ pub fn sweep_3d(
                 path: path.to_path_buf(),
                 case: c,
             };
-            Ok((law.clone(), k.unwrap_or(k0), loaded))
+            Ok((law.clone(), k.unwrap_or(k0), loaded, Some(s)))
         })
         .collect::<Result<_>>()?;
     let _claim = crate::io::claim_output(out)?;
     let mut outcomes = Vec::new();
-    for (i, (law, k, loaded)) in prepared.iter().enumerate() {
-        report.line(format!(
-            "run {}/{}: {law}, k0R = {k:e}",
-            i + 1,
-            prepared.len()
-        ));
+    let count = prepared.len();
+    for (i, (law, k, loaded, setup)) in prepared.iter_mut().enumerate() {
+        report.line(format!("run {}/{}: {law}, k0R = {k:e}", i + 1, count));
         // Each run keeps its own log; the sweep's shows one line per run.
         let mut quiet = Reporter::new(Verbosity::Quiet);
         let dir = run_folder(out, law, *k);
-        let (figures, result) = match crate::app::run3d::run(loaded, &dir, &mut quiet) {
+        let setup = setup.take().expect("each run is run once");
+        let (figures, result) = match crate::app::run3d::run(loaded, setup, &dir, &mut quiet) {
             Ok(run) => (Figures::of_3d(&run), run.failure.map_or(Ok(()), Err)),
             Err(e) => (Figures::none(), Err(e)),
         };

@@ -1,13 +1,14 @@
-//! Case files: TOML in, a validated [`Setup`](crate::confined1d::Setup) out.
+//! Case files: TOML in, plain data out ([`Case`], serde types only).
 //!
-//! Three stages, each with errors that name the file and the dotted key:
+//! Two stages here, each with errors that name the file and the dotted key:
 //! 1. parse the TOML and apply `--set KEY=VALUE` overrides to the document;
-//! 2. deserialize with serde (`deny_unknown_fields`), so a typo is an error;
-//! 3. [`Case::validate`] checks ranges and combinations once and resolves
-//!    the laws into the material library's types.
+//! 2. deserialize with serde (`deny_unknown_fields`), so a typo is an error.
+//!
+//! The third, checking ranges and combinations and resolving the laws,
+//! the curves and the mesh into solver inputs, is `app::setup`: this
+//! module knows no physics and reads no mesh.
 
 mod schema;
-mod validate;
 
 pub use schema::*;
 
@@ -21,7 +22,7 @@ pub struct LoadedCase {
     pub case: Case,
 }
 
-fn case_error(path: &Path, key: impl Into<String>, message: impl Into<String>) -> Error {
+pub(crate) fn case_error(path: &Path, key: impl Into<String>, message: impl Into<String>) -> Error {
     // A message quoting a huge value (a 10 MB string from the parser)
     // stays one readable line: values are cut where the message is built,
     // and the whole line here as a last resort.
@@ -125,11 +126,11 @@ pub fn read_text(path: &Path) -> Result<String> {
     })
 }
 
-/// Read a case file, apply overrides and validate it.
+/// Read a case file and apply overrides (checked when it is resolved into
+/// a setup, see `app::setup`).
 pub fn load(path: &Path, overrides: &[(String, String)]) -> Result<LoadedCase> {
     let text = read_text(path)?;
     let case = parse_case(&text, path, overrides)?;
-    case.validate(path)?;
     Ok(LoadedCase {
         path: path.to_path_buf(),
         case,

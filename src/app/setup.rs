@@ -1,8 +1,14 @@
-//! Range checks and resolution of a [`Case`] into solver inputs. Every
-//! message names the dotted key, the offending value and what is allowed.
+//! From a case to what the solvers take: every range and combination is
+//! checked once, while the case is resolved into the 1D column's
+//! [`Setup`] or the 3D problem's [`Setup3d`] (which reads the mesh: the
+//! only place a run reads it). Every message names the file, the dotted
+//! key, the offending value and what is allowed.
+//!
+//! DESIGN: `case` is the input format (plain serde data and its parsing);
+//! this is the one place that knows both it and the physics types.
 
-use super::case_error;
-use super::schema::*;
+use crate::case::case_error;
+use crate::case::*;
 use crate::confined1d::{Scheme, Setup};
 use crate::error::Result;
 use crate::load::{LoadCurve, TopLoad};
