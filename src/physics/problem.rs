@@ -579,17 +579,20 @@ impl Problem3d {
         history: &History,
         t: f64,
     ) -> std::result::Result<(usize, Vec<f64>), SolveFailure> {
-        let tol = 1e-10;
         let modified = self.setup.controls.newton == NewtonKind::Modified;
-        let max = if modified {
-            2 * self.setup.controls.max_newton
-        } else {
-            self.setup.controls.max_newton
+        let controls = crate::solver::newton::NewtonControls {
+            tol: 1e-10,
+            max_iterations: if modified {
+                2 * self.setup.controls.max_newton
+            } else {
+                self.setup.controls.max_newton
+            },
+            modified,
+            correction_limit: NEWTON_CORRECTION,
         };
-        let mut log = Vec::new();
         // The p-block of the tangent scales with Δt_eff: a factorization from
         // a step of very different size is too poor to keep (the contraction
-        // test below catches the rest).
+        // test catches the rest).
         if self
             .factor_dt
             .is_some_and(|dt| !(0.7..=1.4).contains(&(history.dt_eff / dt)))
@@ -599,104 +602,18 @@ impl Problem3d {
         if !modified {
             self.factor_dt = None;
         }
-        let mut need_tangent = self.factor_dt.is_none();
-        let mut r = self.assemble(x, x_n, x_nm1, history, t, need_tangent)?;
-        // weighted size of the last correction (none yet)
-        let mut correction = if self.newton_weights.is_some() {
-            f64::INFINITY
-        } else {
-            0.0
+        let kept = self.factor_dt.is_some();
+        let mut log = Vec::new();
+        let mut step = ImplicitStep {
+            pb: self,
+            x_n,
+            x_nm1,
+            history,
+            t,
         };
-        for it in 0..=max {
-            let (nu, np) = self.residual_norms(&r);
-            log.push((nu, np));
-            self.newton_log = log.clone();
-            if (nu < tol && np < tol && correction <= NEWTON_CORRECTION)
-                || (nu < 1e-14 && np < 1e-14)
-            {
-                return Ok((it, r));
-            }
-            if it == max {
-                break;
-            }
-            if need_tangent {
-                if let Err(e) = self.linear.factor(&self.matrix) {
-                    self.fall_back_to_lu(&e.to_string())?;
-                    r = self.assemble(x, x_n, x_nm1, history, t, true)?;
-                    continue;
-                }
-                self.factor_dt = Some(history.dt_eff);
-            }
-            // The symmetric tangent has its p rows negated: so is their right-hand side.
-            let p_sign = if self.setup.controls.linear == LinearKind::Ldlt {
-                -1.0
-            } else {
-                1.0
-            };
-            let rhs: Vec<f64> = self
-                .free_residual(&r)
-                .into_iter()
-                .enumerate()
-                .map(|(f, v)| if self.is_pressure(f) { -p_sign * v } else { -v })
-                .collect();
-            let dx = match self.linear.solve(&self.matrix, &rhs) {
-                Ok(dx) => dx,
-                Err(e) => {
-                    self.fall_back_to_lu(&e.to_string())?;
-                    r = self.assemble(x, x_n, x_nm1, history, t, true)?;
-                    need_tangent = true;
-                    continue;
-                }
-            };
-            // Backtracking line search on the normalised residual.
-            let merit = nu.max(np);
-            let mut alpha = 1.0;
-            let base = x.to_vec();
-            let mut accepted = None;
-            for _ in 0..5 {
-                for i in 0..self.n {
-                    let f = self.free[i];
-                    if f != usize::MAX {
-                        x[i] = base[i] + alpha * dx[f];
-                    }
-                }
-                // Full Newton assembles the next tangent with each trial (the
-                // accepted one is the one it factors next).
-                match self.assemble(x, x_n, x_nm1, history, t, !modified) {
-                    Ok(rn) => {
-                        let (a, b) = self.residual_norms(&rn);
-                        if a.max(b) < merit || alpha < 0.1 {
-                            accepted = Some((rn, a.max(b)));
-                            break;
-                        }
-                    }
-                    Err(SolveFailure::Compaction { .. }) if alpha > 0.1 => {}
-                    Err(e) => return Err(e),
-                }
-                alpha *= 0.5;
-            }
-            let Some((rn, new_merit)) = accepted else {
-                return Err(SolveFailure::NoConvergence { history: log });
-            };
-            if let Some((wu, wp)) = self.newton_weights {
-                correction = (0..self.n_free)
-                    .map(|f| {
-                        let w = if self.is_pressure(f) { wp } else { wu };
-                        (alpha * dx[f]).abs() / w
-                    })
-                    .fold(0.0, f64::max);
-            }
-            r = rn;
-            if modified {
-                // A slow contraction means the kept tangent is stale.
-                need_tangent = new_merit > 0.5 * merit;
-                if need_tangent {
-                    r = self.assemble(x, x_n, x_nm1, history, t, true)?;
-                }
-            }
-        }
-        self.factor_dt = None;
-        Err(SolveFailure::NoConvergence { history: log })
+        let result = crate::solver::newton::solve(&mut step, x, &controls, kept, &mut log);
+        self.newton_log = log;
+        result.map(|c| (c.iterations, c.residual))
     }
 
     /// LDLᵀ failed: switch to LU of the consistent tangent for the rest of
@@ -743,6 +660,97 @@ impl Problem3d {
     /// Set prescribed unknowns to their values at time `t`.
     pub fn apply_prescribed(&self, x: &mut [f64], t: f64) {
         self.constraints.apply(x, &self.clock(t));
+    }
+}
+
+/// One implicit step of the problem, as Newton sees it: the state at the
+/// new time is the unknown, `x_n` and `x_nm1` the past.
+struct ImplicitStep<'a> {
+    pb: &'a mut Problem3d,
+    x_n: &'a [f64],
+    x_nm1: &'a [f64],
+    history: &'a History,
+    t: f64,
+}
+
+impl crate::solver::newton::NewtonSystem for ImplicitStep<'_> {
+    type Error = SolveFailure;
+
+    fn assemble(
+        &mut self,
+        x: &[f64],
+        tangent: bool,
+    ) -> std::result::Result<Vec<f64>, SolveFailure> {
+        self.pb
+            .assemble(x, self.x_n, self.x_nm1, self.history, self.t, tangent)
+    }
+
+    fn norms(&self, r: &[f64]) -> (f64, f64) {
+        self.pb.residual_norms(r)
+    }
+
+    fn factor(&mut self) -> std::result::Result<(), String> {
+        let pb = &mut *self.pb;
+        pb.linear.factor(&pb.matrix).map_err(|e| e.to_string())?;
+        pb.factor_dt = Some(self.history.dt_eff);
+        Ok(())
+    }
+
+    fn solve(&mut self, r: &[f64]) -> std::result::Result<Vec<f64>, String> {
+        let pb = &mut *self.pb;
+        // The symmetric tangent has its p rows negated: so is their right-hand side.
+        let p_sign = if pb.setup.controls.linear == LinearKind::Ldlt {
+            -1.0
+        } else {
+            1.0
+        };
+        let rhs: Vec<f64> = pb
+            .free_residual(r)
+            .into_iter()
+            .enumerate()
+            .map(|(f, v)| if pb.is_pressure(f) { -p_sign * v } else { -v })
+            .collect();
+        pb.linear.solve(&pb.matrix, &rhs).map_err(|e| e.to_string())
+    }
+
+    fn fall_back(&mut self, why: &str) -> std::result::Result<(), SolveFailure> {
+        self.pb.fall_back_to_lu(why)
+    }
+
+    fn step(&self, x: &mut [f64], base: &[f64], dx: &[f64], alpha: f64) {
+        for (i, &f) in self.pb.free.iter().enumerate() {
+            if f != usize::MAX {
+                x[i] = base[i] + alpha * dx[f];
+            }
+        }
+    }
+
+    fn weighted(&self, dx: &[f64]) -> Option<f64> {
+        let (wu, wp) = self.pb.newton_weights?;
+        Some(
+            (0..self.pb.n_free)
+                .map(|f| {
+                    let w = if self.pb.is_pressure(f) { wp } else { wu };
+                    dx[f].abs() / w
+                })
+                .fold(0.0, f64::max),
+        )
+    }
+
+    fn has_weights(&self) -> bool {
+        self.pb.newton_weights.is_some()
+    }
+
+    fn discard_factorization(&mut self) {
+        self.pb.factor_dt = None;
+    }
+
+    fn shorter_may_help(&self, e: &SolveFailure) -> bool {
+        matches!(e, SolveFailure::Compaction { .. })
+    }
+
+    fn no_convergence(&self, log: Vec<(f64, f64)>) -> SolveFailure {
+        SolveFailure::NoConvergence { history: log }
     }
 }
 

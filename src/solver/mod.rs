@@ -1,7 +1,8 @@
-//! Time integration and linear algebra that know no physics.
+//! Time integration, Newton and linear algebra that know no physics.
 
 pub mod esdirk;
 pub mod linear;
+pub mod newton;
 pub mod schedule;
 pub mod sparse;
 pub mod tridiagonal;
