@@ -844,7 +844,7 @@ impl Case {
         self.no_keys_of_the_other_model(c)?;
         let common = self.common(c, Some(length))?;
         let d = &self.discretisation.clone().unwrap_or_default();
-        if d.scheme == Scheme::Paper && matches!(common.load, TopLoad::Displacement(_)) {
+        if d.scheme == SchemeName::Paper && matches!(common.load, TopLoad::Displacement(_)) {
             return c.fail(
                 "discretisation.scheme",
                 "\"paper\" ([57]–[59]) is written for a loaded top; displacement control \
@@ -858,7 +858,11 @@ impl Case {
                 format!("{} is out of range: must be in [3, 1000000]", d.nodes),
             );
         }
-        let grading = match (d.scheme, d.grading) {
+        let scheme = match d.scheme {
+            SchemeName::Conservative => Scheme::Conservative,
+            SchemeName::Paper => Scheme::Paper,
+        };
+        let grading = match (scheme, d.grading) {
             (Scheme::Paper, Some(g)) if g != 1.0 => {
                 return c.fail(
                     "discretisation.grading",
@@ -884,7 +888,7 @@ impl Case {
             length,
             nodes: d.nodes,
             grading,
-            scheme: d.scheme,
+            scheme,
             t_end: common.t_end,
             rtol: self.time.rtol.unwrap_or(DEFAULT_RTOL_1D),
             atol: self.time.atol,
@@ -1359,8 +1363,16 @@ impl Case {
                 dt_initial,
                 dt_max,
                 max_newton,
-                newton: s.newton.unwrap_or(DEFAULT_NEWTON),
-                linear: s.linear.unwrap_or(DEFAULT_LINEAR),
+                newton: match s.newton {
+                    None => DEFAULT_NEWTON,
+                    Some(NewtonName::Full) => NewtonKind::Full,
+                    Some(NewtonName::Modified) => NewtonKind::Modified,
+                },
+                linear: match s.linear {
+                    None => DEFAULT_LINEAR,
+                    Some(LinearName::Lu) => crate::solver::sparse::LinearKind::Lu,
+                    Some(LinearName::Ldlt) => crate::solver::sparse::LinearKind::Ldlt,
+                },
                 quadrature_degree: match s.quadrature_degree.unwrap_or(5) {
                     d @ (5 | 7) => d,
                     d => return c.fail("solver.quadrature_degree", format!("{d}: must be 5 or 7")),

@@ -277,7 +277,7 @@ pub struct ProbeInput {
 #[serde(deny_unknown_fields)]
 pub struct Discretisation {
     #[serde(default = "default_scheme")]
-    pub scheme: crate::confined1d::Scheme,
+    pub scheme: SchemeName,
     /// number of nodes on [0, L], both ends included
     #[serde(default = "default_nodes")]
     pub nodes: usize,
@@ -286,8 +286,34 @@ pub struct Discretisation {
     pub grading: Option<f64>,
 }
 
-fn default_scheme() -> crate::confined1d::Scheme {
-    crate::confined1d::Scheme::Conservative
+fn default_scheme() -> SchemeName {
+    SchemeName::Conservative
+}
+
+/// `discretisation.scheme`: the 1D column's spatial scheme.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SchemeName {
+    /// cell-centred finite volumes on a graded grid (the default)
+    Conservative,
+    /// the paper's [57]–[59], on uniform nodes
+    Paper,
+}
+
+/// `solver.newton`: how the 3D Newton iteration uses its tangent.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum NewtonName {
+    Full,
+    Modified,
+}
+
+/// `solver.linear`: the 3D linear solver.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LinearName {
+    Lu,
+    Ldlt,
 }
 pub fn default_nodes() -> usize {
     DEFAULT_NODES
@@ -444,10 +470,10 @@ pub struct SolverInput {
     pub max_newton: Option<usize>,
     /// "full" (refactor every iteration) or "modified" (reuse the factorization)
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub newton: Option<crate::physics::problem::NewtonKind>,
+    pub newton: Option<NewtonName>,
     /// "lu" (the consistent tangent) or "ldlt" (a symmetric approximation: quasi-Newton)
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub linear: Option<crate::solver::sparse::LinearKind>,
+    pub linear: Option<LinearName>,
     /// exact degree of the tetrahedron quadrature: 5 (default, 14 points) or 7 (125 points)
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub quadrature_degree: Option<usize>,
