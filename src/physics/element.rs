@@ -24,39 +24,9 @@ pub const LOCAL_DOFS: usize = 34;
 pub type LocalVector = SVector<f64, LOCAL_DOFS>;
 pub type LocalMatrix = SMatrix<f64, LOCAL_DOFS, LOCAL_DOFS>;
 
-/// The time-discrete history seen by one element: `J_hist = c_n J(u_n) + c_nm1 J(u_nm1)`.
-#[derive(Clone, Debug)]
-pub struct History {
-    pub c_n: f64,
-    pub c_nm1: f64,
-    pub dt_eff: f64,
-}
-
-impl History {
-    /// Backward Euler with step `h`.
-    pub fn backward_euler(h: f64) -> Self {
-        History {
-            c_n: 1.0,
-            c_nm1: 0.0,
-            dt_eff: h,
-        }
-    }
-
-    /// Variable-step BDF2 with this step `h` and the previous `h_prev`:
-    /// `J̇ ≈ α0 J + α1 J_n + α2 J_{n−1}`, ω = h/h_prev,
-    /// `α0 = (1+2ω)/(h(1+ω))`, `α1 = −(1+ω)/h`, `α2 = ω²/(h(1+ω))`.
-    pub fn bdf2(h: f64, h_prev: f64) -> Self {
-        let w = h / h_prev;
-        let a0 = (1.0 + 2.0 * w) / (h * (1.0 + w));
-        let a1 = -(1.0 + w) / h;
-        let a2 = w * w / (h * (1.0 + w));
-        History {
-            c_n: -a1 / a0,
-            c_nm1: -a2 / a0,
-            dt_eff: 1.0 / a0,
-        }
-    }
-}
+/// The time-discrete history seen by one element (BDF2's coefficients,
+/// `solver::bdf2`): `J_hist = c_n J(u_n) + c_nm1 J(u_nm1)`.
+pub use crate::solver::bdf2::History;
 
 /// Everything about one quadrature point that the kernel and the
 /// post-processing share.

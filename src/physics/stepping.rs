@@ -38,6 +38,7 @@ use super::postprocess::{cell_fields, CellFields, Probes};
 use super::problem::{Problem3d, SolveFailure};
 use crate::confined1d::HistoryRow;
 use crate::error::Error;
+use crate::solver::bdf2;
 use crate::solver::schedule::{is_output, step_toward, stop_times, time_means};
 
 /// One row of the 3D history: the 1D columns plus the per-group ones.
@@ -263,20 +264,7 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook, on_step: &mut StepHook) ->
                 History::backward_euler(hs)
             };
             // Predictor: extrapolation (linear, or quadratic with three states).
-            let pred: Vec<f64> = if states.len() >= 3 {
-                let (t0, x0) = (&states[states.len() - 3].0, &states[states.len() - 3].1);
-                let (t1, t2) = (states[states.len() - 2].0, states[states.len() - 1].0);
-                let (l0, l1, l2) = lagrange3(*t0, t1, t2, t_new);
-                (0..n)
-                    .map(|i| l0 * x0[i] + l1 * x_nm1[i] + l2 * x_n[i])
-                    .collect()
-            } else if states.len() == 2 {
-                (0..n)
-                    .map(|i| x_n[i] + hs / h_prev * (x_n[i] - x_nm1[i]))
-                    .collect()
-            } else {
-                x_n.clone()
-            };
+            let pred = bdf2::predictor(&states, t_new, hs);
             let mut xt = pred.clone();
             pb.apply_prescribed(&mut xt, t_new);
             let (x_n, x_nm1) = (x_n.clone(), x_nm1.clone());
@@ -331,19 +319,15 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook, on_step: &mut StepHook) ->
                         }
                     } else {
                         let e: Vec<f64> = (0..n).map(|i| xt[i] - pred[i]).collect();
-                        let factor = if states.len() == 2 {
-                            hs / (hs + h_prev)
-                        } else {
-                            2.0 / 9.0
-                        };
-                        factor * weighted_error(pb, &e, &xt, c.rtol, c.atol)
+                        bdf2::error_constant(states.len(), hs, h_prev)
+                            * weighted_error(pb, &e, &xt, c.rtol, c.atol)
                     };
                     stats.newton_iterations += its;
                     if err > 1.0 {
                         stats.rejected_steps += 1;
                         rejected_in_a_row += 1;
                         on_step(None, &stats);
-                        h = hs * (0.9 * err.powf(-1.0 / 3.0)).clamp(0.2, 0.9);
+                        h = hs * bdf2::shrink(err);
                         if h < h_min || rejected_in_a_row >= MAX_REJECTIONS {
                             let why = format!(
                                 "the local error test keeps failing (estimate {err:.2}, {rejected_in_a_row} rejections in a row)"
@@ -404,11 +388,7 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook, on_step: &mut StepHook) ->
                     while states.len() > 3 {
                         states.remove(0);
                     }
-                    let grow = if err > 0.0 {
-                        (0.9 * err.powf(-1.0 / 3.0)).clamp(0.2, 2.0)
-                    } else {
-                        2.0
-                    };
+                    let grow = bdf2::growth(err);
                     let base = if hit { h.max(last) } else { last };
                     h = (base * grow).min(c.dt_max);
                 }
@@ -463,12 +443,4 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook, on_step: &mut StepHook) ->
         wall_seconds: clock.elapsed().as_secs_f64(),
         group_labels: observed.labels(),
     }
-}
-
-/// Lagrange weights at `t` for nodes t0, t1, t2.
-fn lagrange3(t0: f64, t1: f64, t2: f64, t: f64) -> (f64, f64, f64) {
-    let l0 = (t - t1) * (t - t2) / ((t0 - t1) * (t0 - t2));
-    let l1 = (t - t0) * (t - t2) / ((t1 - t0) * (t1 - t2));
-    let l2 = (t - t0) * (t - t1) / ((t2 - t0) * (t2 - t1));
-    (l0, l1, l2)
 }

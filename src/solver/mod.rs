@@ -1,5 +1,6 @@
 //! Time integration, Newton and linear algebra that know no physics.
 
+pub mod bdf2;
 pub mod esdirk;
 pub mod linear;
 pub mod newton;
