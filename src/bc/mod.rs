@@ -320,7 +320,4 @@ pub fn resolve(
     Ok((constraints, ops))
 }
 
-/// The displacement of node `a` in the global state `x`.
-pub fn node_u(x: &[f64], a: usize) -> Vector3<f64> {
-    Vector3::new(x[3 * a], x[3 * a + 1], x[3 * a + 2])
-}
+pub use crate::fe::dofs::node_u;

@@ -7,6 +7,7 @@
 //! Node order is gmsh's (see `mesh`).
 
 pub mod basis;
+pub mod dofs;
 pub mod geometry;
 pub mod quadrature;
 

@@ -20,7 +20,7 @@ use crate::material::mixture::{FluxDerivatives, FluxPoint};
 use crate::material::Mixture;
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
-pub const LOCAL_DOFS: usize = 34;
+pub use crate::fe::dofs::LOCAL_DOFS;
 pub type LocalVector = SVector<f64, LOCAL_DOFS>;
 pub type LocalMatrix = SMatrix<f64, LOCAL_DOFS, LOCAL_DOFS>;
 

@@ -233,7 +233,7 @@ impl GroupObservables {
             }
             let (mut u, mut un) = (Vector3::zeros(), 0.0);
             for (node, w, nv) in &g.weights {
-                let ui = Vector3::new(x[3 * node], x[3 * node + 1], x[3 * node + 2]);
+                let ui = crate::fe::dofs::node_u(x, *node);
                 u += ui * *w;
                 un += nv.dot(&ui);
             }
@@ -259,8 +259,7 @@ fn probe_values(pb: &Problem3d, probe: &Probe, x: &[f64]) -> [f64; 5] {
     let t = &mesh.tets[probe.tet];
     let (n, _) = crate::fe::basis::p2(&probe.xi);
     let (l, _) = crate::fe::basis::p1(&probe.xi);
-    let u: [Vector3<f64>; 10] =
-        std::array::from_fn(|a| Vector3::new(x[3 * t[a]], x[3 * t[a] + 1], x[3 * t[a] + 2]));
+    let u: [Vector3<f64>; 10] = crate::fe::dofs::element_u(x, t);
     let at = (0..10).fold(Vector3::zeros(), |s, a| s + u[a] * n[a]);
     let p: f64 = (0..4)
         .map(|b| l[b] * x[pb.n_u + pb.vertex_of[t[b]].expect("corner")])

@@ -190,9 +190,7 @@ impl Probes {
                 * (0..4)
                     .map(|b| l[b] * x[pb.n_u + pb.vertex_of[t[b]].expect("corner")])
                     .sum::<f64>();
-            let u: [Vector3<f64>; 10] = std::array::from_fn(|a| {
-                Vector3::new(x[3 * t[a]], x[3 * t[a] + 1], x[3 * t[a] + 2])
-            });
+            let u = crate::fe::dofs::element_u(x, t);
             let F = deformation_gradient(&u, &g);
             match crate::material::kinematics::Kinematics::new(F) {
                 Some(k) => {
@@ -218,8 +216,7 @@ impl Probes {
         let Some((_, _, _, g)) = gradients_at(&xs, &p2_nodes()[local]) else {
             return (f64::NAN, f64::NAN, p);
         };
-        let u: [Vector3<f64>; 10] =
-            std::array::from_fn(|a| Vector3::new(x[3 * t[a]], x[3 * t[a] + 1], x[3 * t[a] + 2]));
+        let u: [Vector3<f64>; 10] = crate::fe::dofs::element_u(x, t);
         let F = deformation_gradient(&u, &g);
         let k = crate::material::kinematics::Kinematics::new(F);
         match k {
@@ -255,9 +252,8 @@ pub fn cell_fields(pb: &Problem3d, x: &[f64]) -> CellFields {
     let mut out = CellFields::default();
     let (mut vol, mut sf, mut sb, mut any_beta) = (0.0, 0.0, 0.0, false);
     for (e, t) in mesh.tets.iter().enumerate() {
-        let u: [Vector3<f64>; 10] =
-            std::array::from_fn(|a| Vector3::new(x[3 * t[a]], x[3 * t[a] + 1], x[3 * t[a] + 2]));
-        let p: [f64; 4] = std::array::from_fn(|b| x[pb.n_u + pb.vertex_of[t[b]].expect("corner")]);
+        let u: [Vector3<f64>; 10] = crate::fe::dofs::element_u(x, t);
+        let p = crate::fe::dofs::element_p(x, pb.n_u, &pb.vertex_of, t);
         let g = &pb.geometry[e];
         let ve = g.volume();
         let mut acc = [0.0f64; 21];
@@ -365,8 +361,7 @@ pub fn point_values(pb: &Problem3d, x: &[f64], point: &Vector3<f64>) -> Option<P
             continue;
         }
         let (_, _, n, g) = gradients_at(&xs, &xi)?;
-        let u: [Vector3<f64>; 10] =
-            std::array::from_fn(|a| Vector3::new(x[3 * t[a]], x[3 * t[a] + 1], x[3 * t[a] + 2]));
+        let u: [Vector3<f64>; 10] = crate::fe::dofs::element_u(x, t);
         let F = deformation_gradient(&u, &g);
         let p: f64 = (0..4)
             .map(|b| l[b] * x[pb.n_u + pb.vertex_of[t[b]].expect("corner")])

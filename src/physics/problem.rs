@@ -11,6 +11,7 @@
 
 use super::element::{deformation_gradient, kernel, History, LocalMatrix, Tangent, LOCAL_DOFS};
 use crate::error::{Error, Result};
+use crate::fe::dofs::{element_u, P_NODES, U_DOFS};
 use crate::fe::ElementGeometry;
 use crate::load::LoadCurve;
 use crate::material::Mixture;
@@ -324,13 +325,13 @@ impl Problem3d {
             .iter()
             .map(|t| {
                 let mut d = [0; LOCAL_DOFS];
-                for a in 0..10 {
+                for a in 0..crate::fe::dofs::U_NODES {
                     for i in 0..3 {
                         d[3 * a + i] = 3 * t[a] + i;
                     }
                 }
-                for b in 0..4 {
-                    d[30 + b] = n_u + vertex_of[t[b]].expect("corner");
+                for b in 0..P_NODES {
+                    d[U_DOFS + b] = n_u + vertex_of[t[b]].expect("corner");
                 }
                 d
             })
@@ -406,10 +407,6 @@ impl Problem3d {
         })
     }
 
-    fn gather(&self, x: &[f64], t: &[usize; 10]) -> [Vector3<f64>; 10] {
-        std::array::from_fn(|a| Vector3::new(x[3 * t[a]], x[3 * t[a] + 1], x[3 * t[a] + 2]))
-    }
-
     /// Assemble the full residual at `x` (and the free tangent when asked)
     /// for the step from `x_n` (and `x_nm1`) with `history`, at time `t`.
     pub fn assemble(
@@ -443,10 +440,10 @@ impl Problem3d {
                 .into_par_iter()
                 .map(|e| {
                     let t = &mesh.tets[e];
-                    let u = self.gather(x, t);
-                    let un = self.gather(x_n, t);
-                    let unm1 = self.gather(x_nm1, t);
-                    let p: [f64; 4] = std::array::from_fn(|b| x[self.dofs[e][30 + b]]);
+                    let u = element_u(x, t);
+                    let un = element_u(x_n, t);
+                    let unm1 = element_u(x_nm1, t);
+                    let p: [f64; P_NODES] = std::array::from_fn(|b| x[self.dofs[e][U_DOFS + b]]);
                     kernel(
                         self.setup.mixture_of(e),
                         &self.geometry[e],
@@ -639,7 +636,7 @@ impl Problem3d {
             .into_par_iter()
             .map(|e| {
                 let t = &mesh.tets[e];
-                let u = self.gather(x, t);
+                let u = element_u(x, t);
                 let (qp, j) = self.geometry[e]
                     .points
                     .iter()
