@@ -117,13 +117,43 @@ pub fn kernel(
     history: &History,
     tangent: Tangent,
 ) -> Result<(LocalVector, Option<Box<LocalMatrix>>), (usize, f64)> {
+    let mut k = (tangent != Tangent::None).then(|| Box::new(LocalMatrix::zeros()));
+    let r = kernel_into(
+        mixture,
+        geometry,
+        u,
+        p,
+        u_n,
+        u_nm1,
+        history,
+        tangent,
+        k.as_deref_mut(),
+    )?;
+    Ok((r, k))
+}
+
+/// [`kernel`] writing `K_e` into `k` (zeroed here), for an assembly that
+/// keeps one matrix per element of a chunk instead of allocating one per
+/// element: `R_e`, and `K_e` in `k` unless `tangent` is `Tangent::None`
+/// (then `k` is not touched and may be `None`).
+#[allow(clippy::too_many_arguments)]
+pub fn kernel_into(
+    mixture: &Mixture,
+    geometry: &ElementGeometry,
+    u: &[Vector3<f64>; 10],
+    p: &[f64; 4],
+    u_n: &[Vector3<f64>; 10],
+    u_nm1: &[Vector3<f64>; 10],
+    history: &History,
+    tangent: Tangent,
+    k: Option<&mut LocalMatrix>,
+) -> Result<LocalVector, (usize, f64)> {
     let mut r = LocalVector::zeros();
-    // Boxed: returning the 9 KB matrix by value through the assembly's
-    // collected chunk was not faster (assembly 6.2–6.9 s either way on the
-    // medium cylinder, within run-to-run noise), and the box keeps the
-    // chunk small; one allocation is ~1e-3 of the element's work.
     let mut k = if tangent != Tangent::None {
-        Some(Box::new(LocalMatrix::zeros()))
+        k.map(|k| {
+            k.fill(0.0);
+            k
+        })
     } else {
         None
     };
@@ -155,7 +185,7 @@ pub fn kernel(
             r[30 + b] += dv * (g.n_p[b] * (J - j_hist) - dt * g.grad_p[b].dot(&s.flux.Q));
         }
 
-        let Some(k) = k.as_deref_mut() else { continue };
+        let Some(k) = k.as_mut() else { continue };
         let F_invT = s.kin.F_inv.transpose();
         for c in 0..10 {
             for kk in 0..3 {
@@ -205,7 +235,7 @@ pub fn kernel(
             }
         }
     }
-    if let (true, Some(k)) = (symmetric, k.as_deref_mut()) {
+    if let (true, Some(k)) = (symmetric, k.as_mut()) {
         for b in 0..4 {
             for d in b + 1..4 {
                 let m = 0.5 * (k[(30 + b, 30 + d)] + k[(30 + d, 30 + b)]);
@@ -219,7 +249,7 @@ pub fn kernel(
             }
         }
     }
-    Ok((r, k))
+    Ok(r)
 }
 
 #[cfg(test)]

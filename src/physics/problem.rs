@@ -9,7 +9,9 @@
 //! consistent boundary flux), and at prescribed u it is the reaction.
 #![allow(non_snake_case)]
 
-use super::element::{deformation_gradient, kernel, History, LocalMatrix, Tangent, LOCAL_DOFS};
+use super::element::{
+    deformation_gradient, kernel_into, History, LocalMatrix, Tangent, LOCAL_DOFS,
+};
 use crate::error::{Error, Result};
 use crate::fe::dofs::{element_u, P_NODES, U_DOFS};
 use crate::fe::ElementGeometry;
@@ -171,6 +173,9 @@ pub struct Problem3d {
     dofs: Vec<[usize; LOCAL_DOFS]>,
     /// value positions of each element's 34×34 block (u32::MAX: not free)
     positions: Vec<Vec<u32>>,
+    /// one element matrix per element of an assembly chunk, kept across
+    /// assemblies (see [`Problem3d::assemble`])
+    element_matrices: Vec<LocalMatrix>,
     pub matrix: SparseMatrix,
     /// what the boundary conditions hold (values, curves, shared unknowns)
     constraints: crate::bc::Constraints,
@@ -194,6 +199,9 @@ pub struct Problem3d {
     /// why LDLᵀ was replaced by LU during the run, if it was
     pub linear_fallback: Option<String>,
 }
+
+/// Elements assembled in parallel between two in-order scatters.
+const CHUNK: usize = 512;
 
 /// Largest accepted Newton correction, in units of the time integrator's
 /// error weights: the algebraic error stays a tenth of the local time error.
@@ -395,6 +403,7 @@ impl Problem3d {
             free_first,
             dofs,
             positions,
+            element_matrices: Vec::new(),
             matrix,
             constraints,
             operators,
@@ -430,50 +439,75 @@ impl Problem3d {
             self.matrix.values.iter_mut().for_each(|v| *v = 0.0);
         }
         // Fixed-size chunks computed in parallel, scattered in element
-        // order: the same sums in the same order on every run.
-        const CHUNK: usize = 512;
+        // order: the same sums in the same order on every run. Each element
+        // of a chunk writes its matrix into the problem's chunk buffer, so
+        // assembly allocates nothing per element.
         let ne = mesh.tets.len();
+        let mut buffer = std::mem::take(&mut self.element_matrices);
+        if tangent && buffer.len() < CHUNK.min(ne) {
+            buffer.resize(CHUNK.min(ne), LocalMatrix::zeros());
+        }
         let mut start = 0;
-        while start < ne {
+        let mut outcome = Ok(());
+        while start < ne && outcome.is_ok() {
             let end = (start + CHUNK).min(ne);
-            let results: Vec<_> = (start..end)
-                .into_par_iter()
-                .map(|e| {
-                    let t = &mesh.tets[e];
-                    let u = element_u(x, t);
-                    let un = element_u(x_n, t);
-                    let unm1 = element_u(x_nm1, t);
-                    let p: [f64; P_NODES] = std::array::from_fn(|b| x[self.dofs[e][U_DOFS + b]]);
-                    kernel(
-                        self.setup.mixture_of(e),
-                        &self.geometry[e],
-                        &u,
-                        &p,
-                        &un,
-                        &unm1,
-                        history,
-                        kind,
-                    )
-                    .map_err(|(qp, j)| SolveFailure::Compaction {
-                        element: mesh.tet_ids[e],
-                        qp,
-                        j,
-                        at: corner_centroid(mesh, t),
-                    })
+            let this = &*self;
+            let element = |e: usize, k: Option<&mut LocalMatrix>| {
+                let t = &mesh.tets[e];
+                let u = element_u(x, t);
+                let un = element_u(x_n, t);
+                let unm1 = element_u(x_nm1, t);
+                let p: [f64; P_NODES] = std::array::from_fn(|b| x[this.dofs[e][U_DOFS + b]]);
+                kernel_into(
+                    this.setup.mixture_of(e),
+                    &this.geometry[e],
+                    &u,
+                    &p,
+                    &un,
+                    &unm1,
+                    history,
+                    kind,
+                    k,
+                )
+                .map_err(|(qp, j)| SolveFailure::Compaction {
+                    element: mesh.tet_ids[e],
+                    qp,
+                    j,
+                    at: corner_centroid(mesh, t),
                 })
-                .collect();
-            for (k, res) in results.into_iter().enumerate() {
+            };
+            let residuals: Vec<_> = if tangent {
+                (start..end)
+                    .into_par_iter()
+                    .zip(buffer[..end - start].par_iter_mut())
+                    .map(|(e, k)| element(e, Some(k)))
+                    .collect()
+            } else {
+                (start..end)
+                    .into_par_iter()
+                    .map(|e| element(e, None))
+                    .collect()
+            };
+            for (k, res) in residuals.into_iter().enumerate() {
                 let e = start + k;
-                let (re, ke) = res?;
+                let re = match res {
+                    Ok(re) => re,
+                    Err(f) => {
+                        outcome = Err(f);
+                        break;
+                    }
+                };
                 for (l, &g) in self.dofs[e].iter().enumerate() {
                     r[g] += re[l];
                 }
-                if let Some(ke) = ke {
-                    scatter(&mut self.matrix.values, &self.positions[e], &ke);
+                if tangent {
+                    scatter(&mut self.matrix.values, &self.positions[e], &buffer[k]);
                 }
             }
             start = end;
         }
+        self.element_matrices = buffer;
+        outcome?;
         // The boundary operators (bc/): loads, fluxes, a platen's force on
         // its shared unknown (`free_residual` sums the rows that share it),
         // follower pressures and inclined planes.
