@@ -32,6 +32,14 @@ pub enum Error {
     #[error("linear solver: {0}")]
     LinearSolve(String),
 
+    /// A PETSc call returned an error (the `petsc` feature's Krylov solver).
+    #[error("PETSc: {call} failed with error {code}: {message}")]
+    Petsc {
+        call: String,
+        code: i32,
+        message: String,
+    },
+
     /// A command-line argument that clap cannot check by itself.
     #[error("{argument}: {message}")]
     Argument { argument: String, message: String },
@@ -77,7 +85,7 @@ impl Error {
             Error::Case { .. } | Error::Argument { .. } | Error::Mesh { .. } => 3,
             Error::Usage { .. } => 2,
             Error::Interrupted { signal, .. } => 128 + signal,
-            Error::LinearSolve(_) => 1,
+            Error::LinearSolve(_) | Error::Petsc { .. } => 1,
             Error::Io { .. } => 4,
         }
     }

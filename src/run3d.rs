@@ -261,6 +261,7 @@ pub fn run(loaded: &LoadedCase, out: &Path, report: &mut Reporter) -> Result<Run
         "rejected_steps": run.stats.rejected_steps,
         "newton_iterations": run.stats.newton_iterations,
         "factorizations": run.stats.factorizations,
+        "krylov_iterations": run.stats.krylov_iterations,
         "assembly_seconds": run.stats.assembly_seconds,
         "factor_seconds": run.stats.factor_seconds,
         "solve_seconds": run.stats.solve_seconds,
@@ -283,11 +284,16 @@ pub fn run(loaded: &LoadedCase, out: &Path, report: &mut Reporter) -> Result<Run
     )?;
     let s = &run.stats;
     report.line(format!(
-        "  {} steps ({} rejected), {} Newton iterations, {} factorizations; assembly {:.1} s, factorization {:.1} s, solve {:.1} s; wall {:.1} s, peak memory {:.0} MiB",
+        "  {} steps ({} rejected), {} Newton iterations, {} factorizations{}; assembly {:.1} s, factorization {:.1} s, solve {:.1} s; wall {:.1} s, peak memory {:.0} MiB",
         s.steps,
         s.rejected_steps,
         s.newton_iterations,
         s.factorizations,
+        if s.krylov_iterations > 0 {
+            format!(", {} Krylov iterations", s.krylov_iterations)
+        } else {
+            String::new()
+        },
         s.assembly_seconds,
         s.factor_seconds,
         s.solve_seconds,

@@ -225,9 +225,10 @@ pub fn bench_3d(mesh: Option<&Path>, set: &[(String, String)]) -> Result<()> {
         }
         let s = &run.stats;
         println!(
-            "\n{flow}: {} unknowns, {} steps ({} rejected), {} Newton, {} factorizations; assembly {:.1} s, factor {:.1} s, solve {:.1} s, wall {:.1} s, peak {:.0} MiB",
-            pb.n, s.steps, s.rejected_steps, s.newton_iterations, s.factorizations, s.assembly_seconds, s.factor_seconds, s.solve_seconds, run.wall_seconds,
-            crate::run3d::peak_memory_mib().unwrap_or(f64::NAN)
+            "\n{flow}: {} unknowns, {} steps ({} rejected), {} Newton, {} factorizations, {} Krylov iterations; assembly {:.1} s, factor {:.1} s, solve {:.1} s, wall {:.1} s, peak {:.0} MiB{}",
+            pb.n, s.steps, s.rejected_steps, s.newton_iterations, s.factorizations, s.krylov_iterations, s.assembly_seconds, s.factor_seconds, s.solve_seconds, run.wall_seconds,
+            crate::run3d::peak_memory_mib().unwrap_or(f64::NAN),
+            pb.linear_fallback.as_ref().map_or(String::new(), |w| format!("\n  linear solver fell back to LU: {w}"))
         );
         println!(
             "{:>7} {:>9} {:>9} {:>9} {:>9} {:>10} {:>10}",

@@ -445,9 +445,13 @@ pub struct SolverInput {
     /// "full" (refactor every iteration) or "modified" (reuse the factorization)
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub newton: Option<crate::physics::problem::NewtonKind>,
-    /// "lu" (the consistent tangent) or "ldlt" (a symmetric approximation: quasi-Newton)
+    /// "lu" (the consistent tangent), "ldlt" (a symmetric approximation:
+    /// quasi-Newton) or "petsc" (PETSc's Krylov solver, a `--features petsc` build)
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub linear: Option<crate::solver::sparse::LinearKind>,
+    /// PETSc options for `linear = "petsc"`, e.g. "-fieldsplit_u_pc_type hypre"
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub petsc_options: Option<String>,
     /// exact degree of the tetrahedron quadrature: 5 (default, 14 points) or 7 (125 points)
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub quadrature_degree: Option<usize>,

@@ -589,6 +589,34 @@ impl Case {
         Ok(())
     }
 
+    /// `solver.petsc_options`, for `solver.linear = "petsc"` only; and
+    /// "petsc" only in a build that has it.
+    fn petsc_options(
+        &self,
+        c: &Checker,
+        linear: crate::solver::sparse::LinearKind,
+    ) -> Result<String> {
+        let petsc = linear == crate::solver::sparse::LinearKind::Petsc;
+        if petsc && !crate::solver::linear::HAVE_PETSC {
+            return c.fail(
+                "solver.linear",
+                "\"petsc\" needs the PETSc backend, which this build does not have: \
+                 rebuild with `cargo build --release --features petsc` (Debian: \
+                 apt-get install libpetsc-real-dev), or use \"ldlt\" or \"lu\"",
+            );
+        }
+        let options = self.solver.as_ref().and_then(|s| s.petsc_options.clone());
+        match options {
+            Some(_) if !petsc => c.fail(
+                "solver.petsc_options",
+                "only used with solver.linear = \"petsc\"",
+            ),
+            Some(o) if o.contains('\0') => c.fail("solver.petsc_options", "contains a NUL byte"),
+            Some(o) => Ok(o),
+            None => Ok(String::new()),
+        }
+    }
+
     /// `output.groups` as group indices (`None`: every surface group).
     fn output_groups(
         &self,
@@ -1333,6 +1361,8 @@ impl Case {
                 format!("{max_newton} is out of range: must be in [1, 100]"),
             );
         }
+        let linear = s.linear.unwrap_or(DEFAULT_LINEAR);
+        let petsc_options = self.petsc_options(c, linear)?;
         let output_groups = self.output_groups(c, &mesh, &mesh_path)?;
         let probes = self.probes(c, &mesh, &mesh_path)?;
         Ok(Setup3d {
@@ -1354,7 +1384,8 @@ impl Case {
                 dt_max,
                 max_newton,
                 newton: s.newton.unwrap_or(DEFAULT_NEWTON),
-                linear: s.linear.unwrap_or(DEFAULT_LINEAR),
+                linear,
+                petsc_options,
                 quadrature_degree: match s.quadrature_degree.unwrap_or(5) {
                     d @ (5 | 7) => d,
                     d => return c.fail("solver.quadrature_degree", format!("{d}: must be 5 or 7")),

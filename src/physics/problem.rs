@@ -116,8 +116,11 @@ pub struct Controls {
     pub dt_max: f64,
     pub max_newton: usize,
     pub newton: NewtonKind,
-    /// LU of the consistent tangent, or LDLᵀ of a symmetric approximation
+    /// LU of the consistent tangent, or LDLᵀ of a symmetric approximation,
+    /// or PETSc's Krylov solver on the consistent tangent
     pub linear: LinearKind,
+    /// PETSc options for `LinearKind::Petsc` (`solver.petsc_options`)
+    pub petsc_options: String,
     /// exact degree of the tet quadrature: 5 (14 points) or 7 (125)
     pub quadrature_degree: usize,
     pub output_times: Vec<f64>,
@@ -622,7 +625,17 @@ impl Problem3d {
             .iter()
             .map(|&i| if i < n_u { 1 } else { -1 })
             .collect();
-        let linear = crate::solver::linear::faer(setup.controls.linear, signs);
+        let layout = crate::solver::linear::Layout {
+            free_first: free_first.clone(),
+            n_u,
+            coordinates: mesh.nodes.iter().map(|x| [x.x, x.y, x.z]).collect(),
+        };
+        let linear = crate::solver::linear::build(
+            setup.controls.linear,
+            signs,
+            layout,
+            &setup.controls.petsc_options,
+        )?;
         Ok(Self {
             scale_u: hm * length_scale * length_scale,
             scale_p: volume,
@@ -669,7 +682,7 @@ impl Problem3d {
         let clock = std::time::Instant::now();
         let kind = match (tangent, self.setup.controls.linear) {
             (false, _) => Tangent::None,
-            (true, LinearKind::Lu) => Tangent::Consistent,
+            (true, LinearKind::Lu | LinearKind::Petsc) => Tangent::Consistent,
             (true, LinearKind::Ldlt) => Tangent::Symmetric,
         };
         let mesh = &self.setup.mesh;
@@ -1040,10 +1053,11 @@ impl Problem3d {
         Err(SolveFailure::NoConvergence { history: log })
     }
 
-    /// LDLᵀ failed: switch to LU of the consistent tangent for the rest of
-    /// the run (an error if the run already uses LU).
+    /// LDLᵀ or the PETSc Krylov solver failed: switch to LU of the
+    /// consistent tangent for the rest of the run (an error if the run
+    /// already uses LU).
     fn fall_back_to_lu(&mut self, why: &str) -> std::result::Result<(), SolveFailure> {
-        if self.setup.controls.linear != LinearKind::Ldlt {
+        if self.setup.controls.linear == LinearKind::Lu {
             return Err(SolveFailure::Linear(why.to_string()));
         }
         self.setup.controls.linear = LinearKind::Lu;

@@ -56,6 +56,8 @@ pub struct Stats3d {
     pub rejected_steps: usize,
     pub newton_iterations: usize,
     pub factorizations: usize,
+    /// Krylov iterations over the run (the PETSc solver; 0 for direct solvers)
+    pub krylov_iterations: usize,
     pub assembly_seconds: f64,
     pub factor_seconds: f64,
     pub solve_seconds: f64,
@@ -449,6 +451,7 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook, on_step: &mut StepHook) ->
     let t_reached = history.last().map_or(0.0, |r| r.row.t);
     let linear = pb.linear.stats();
     stats.factorizations = linear.factorizations;
+    stats.krylov_iterations = linear.krylov_iterations;
     stats.factor_seconds = linear.factor_seconds;
     stats.solve_seconds = linear.solve_seconds;
     stats.assembly_seconds = pb.assembly_seconds;

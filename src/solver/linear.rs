@@ -24,6 +24,48 @@ pub trait LinearSolver: Send + Sync {
     fn stats_mut(&mut self) -> &mut LinearStats;
 }
 
+/// What an iterative solver needs to know of the free unknowns beyond the
+/// matrix: which are displacements (and of which node and component) and
+/// where the nodes are (for the rigid-body modes of AMG).
+#[derive(Clone, Debug, Default)]
+pub struct Layout {
+    /// the global unknown of each free unknown: `< n_u` a displacement
+    /// (node `g / 3`, component `g % 3`), otherwise a pressure
+    pub free_first: Vec<usize>,
+    /// the number of displacement unknowns, 3 per node
+    pub n_u: usize,
+    /// the reference coordinates of each node (m)
+    pub coordinates: Vec<[f64; 3]>,
+}
+
+/// The solver of `kind`: faer's LU or LDLᵀ (`signs`, see [`faer`]), or
+/// PETSc's Krylov solver with the PETSc `options` (`solver.petsc_options`),
+/// which needs the cargo feature `petsc`.
+pub fn build(
+    kind: LinearKind,
+    signs: Vec<i8>,
+    layout: Layout,
+    options: &str,
+) -> Result<Box<dyn LinearSolver>> {
+    match kind {
+        LinearKind::Lu | LinearKind::Ldlt => Ok(faer(kind, signs)),
+        #[cfg(feature = "petsc")]
+        LinearKind::Petsc => Ok(Box::new(super::petsc::PetscKrylov::new(layout, options)?)),
+        #[cfg(not(feature = "petsc"))]
+        LinearKind::Petsc => {
+            // The case validation refuses "petsc" in such a build; this is
+            // for callers that build a Setup3d by hand.
+            let _ = (layout, options);
+            Err(crate::error::Error::LinearSolve(
+                "solver.linear = \"petsc\" needs a build with `cargo build --release --features petsc`".into(),
+            ))
+        }
+    }
+}
+
+/// Whether this build has the PETSc backend (the cargo feature `petsc`).
+pub const HAVE_PETSC: bool = cfg!(feature = "petsc");
+
 /// faer's sparse LU, or its LDLᵀ with `signs` the expected pivot signs of
 /// the quasi-definite matrix (+1 for u, −1 for p, one per free unknown).
 pub fn faer(kind: LinearKind, signs: Vec<i8>) -> Box<dyn LinearSolver> {

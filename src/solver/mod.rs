@@ -2,6 +2,8 @@
 
 pub mod esdirk;
 pub mod linear;
+#[cfg(feature = "petsc")]
+pub mod petsc;
 pub mod schedule;
 pub mod sparse;
 pub mod tridiagonal;

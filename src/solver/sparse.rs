@@ -30,6 +30,9 @@ pub enum LinearKind {
     /// sparse LDLᵀ (AMD, no pivoting) of a symmetric, quasi-definite
     /// approximation of the tangent: a quasi-Newton method
     Ldlt,
+    /// PETSc's FGMRES with a Schur field split and AMG, on the consistent
+    /// tangent (needs the cargo feature `petsc`; see `solver::petsc`)
+    Petsc,
 }
 
 /// A square CSC pattern with values.
@@ -105,6 +108,8 @@ pub struct LinearStats {
     pub solves: usize,
     pub factor_seconds: f64,
     pub solve_seconds: f64,
+    /// Krylov iterations over all solves (0 for the direct solvers)
+    pub krylov_iterations: usize,
 }
 
 /// The scaled LU of one matrix.
@@ -167,7 +172,7 @@ impl ScaledLu {
         }
         let mat = SparseColMatRef::new(a.symbolic.as_ref(), &self.scaled);
         match self.kind.unwrap_or(LinearKind::Lu) {
-            LinearKind::Lu => {
+            LinearKind::Lu | LinearKind::Petsc => {
                 if self.symbolic.is_none() {
                     self.symbolic = Some(
                         SymbolicLu::try_new(a.symbolic.as_ref())
@@ -228,7 +233,7 @@ impl ScaledLu {
         let n = b.len();
         let mut y: Vec<f64> = b.iter().zip(&self.scale).map(|(v, s)| v * s).collect();
         match self.kind.unwrap_or(LinearKind::Lu) {
-            LinearKind::Lu => {
+            LinearKind::Lu | LinearKind::Petsc => {
                 let lu = self.lu.as_ref().expect("factor before solve");
                 lu.solve_in_place(faer::MatMut::from_column_major_slice_mut(&mut y, n, 1));
             }

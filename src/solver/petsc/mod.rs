@@ -1,0 +1,426 @@
+//! The PETSc Krylov backend (issue 10): FGMRES preconditioned by a Schur
+//! complement field split, algebraic multigrid on the displacement block.
+//! Built only with the cargo feature `petsc`.
+//!
+//! DESIGN
+//! - The trait's contract is the one of the direct solvers: `factor` builds
+//!   the preconditioner for the consistent tangent (as LU is given it),
+//!   `solve` runs FGMRES with the kept preconditioner, and an inaccurate
+//!   answer is an error: the KSP must report convergence *and* the true
+//!   residual, recomputed here in the same scaled norm as faer's check, must
+//!   be below [`ACCEPT`]. Newton then falls back to faer's LU.
+//! - Index space. PETSc sees the u unknowns of *every* node in node-major
+//!   order (row `3·node + component`, block size 3), then the free
+//!   pressures. Unknowns that the problem eliminated (Dirichlet values) and
+//!   the followers of a platen link (their free unknown is the first
+//!   linked component's) become decoupled identity rows with a zero right
+//!   hand side. That keeps the u block a block-size-3 matrix whose
+//!   near-null space is the six rigid-body modes of the node coordinates
+//!   (`MatNullSpaceCreateRigidBody`), which GAMG's aggregation and
+//!   prolongation need; on the free unknowns alone the block structure is
+//!   lost wherever one component of a node is fixed. A platen's shared
+//!   unknown stays in its first node's row: there the rigid modes are
+//!   slightly wrong (the shared unknown moves a whole face), which AMG
+//!   tolerates as a *near* null space.
+//! - Scaling. In SI units the u and p blocks differ by ~1e20, so the system
+//!   is scaled symmetrically, `S A S` with `S = diag(s_u I, s_p I)` and
+//!   `s = 1/sqrt(mean |a_ii|)` over each field. One factor per field, not
+//!   faer's per-unknown `1/sqrt|a_ii|`: a per-unknown scaling would change
+//!   the rigid-body modes of the u block (they would have to be rescaled
+//!   and re-orthonormalized) and buys nothing for AMG, which is invariant
+//!   to a scalar.
+//! - Options. Defaults ([`DEFAULT_OPTIONS`]) then the case's
+//!   `solver.petsc_options` are inserted into PETSc's options database under
+//!   a prefix of this solver's own (`biphasicN_`), so two solvers in one
+//!   process (the test harness) do not see each other's options, and the
+//!   case's options override the defaults. The splits themselves are set
+//!   in code (`PCFieldSplitSetIS`, names `u` and `p`), so the option names
+//!   are PETSc's usual ones (`-fieldsplit_u_pc_type hypre`, …).
+//! - PETSc's own times are not split: the AMG setup happens partly in
+//!   `KSPSetUp` (counted as factorization) and partly in the first
+//!   `KSPSolve` after it (counted as solve).
+
+mod ffi;
+mod wrap;
+
+use super::linear::{Layout, LinearSolver};
+use super::sparse::{LinearKind, LinearStats, SparseMatrix};
+use crate::error::{Error, Result};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use wrap::{petsc, Guard, IndexSet, Krylov, Matrix, NullSpace, Vector};
+
+/// The solver's defaults, chosen by the measurements in the README
+/// (section "Iterative solver (PETSc)"). The case's `solver.petsc_options`
+/// come after them and win.
+pub const DEFAULT_OPTIONS: &str = "-ksp_type fgmres -ksp_rtol 1e-8 -ksp_max_it 500 \
+     -ksp_gmres_restart 200 \
+     -pc_fieldsplit_type schur -pc_fieldsplit_schur_fact_type upper \
+     -pc_fieldsplit_schur_precondition selfp \
+     -fieldsplit_u_ksp_type preonly -fieldsplit_u_pc_type gamg \
+     -fieldsplit_p_ksp_type preonly -fieldsplit_p_pc_type gamg";
+
+/// Largest true relative residual (scaled norm) a solve may return: faer's
+/// acceptance threshold, so Newton sees the same quality of step.
+pub const ACCEPT: f64 = 1e-6;
+
+static INSTANCES: AtomicUsize = AtomicUsize::new(0);
+
+/// The map from the free unknowns to PETSc's rows, and the CSR pattern.
+struct Map {
+    /// PETSc's size: 3·nodes + free pressures
+    n: usize,
+    n_u: usize,
+    /// PETSc row of each free unknown
+    row_of: Vec<usize>,
+    /// whether free unknown f is a pressure
+    is_p: Vec<bool>,
+    ptr: Vec<i32>,
+    col: Vec<i32>,
+    /// position in `SparseMatrix::values` of each CSR entry, or
+    /// `usize::MAX` for the unit diagonal of a decoupled row
+    src: Vec<usize>,
+    val: Vec<f64>,
+}
+
+impl Map {
+    fn new(layout: &Layout, a: &SparseMatrix) -> Result<Self> {
+        let n_u = layout.n_u;
+        let mut row_of = vec![usize::MAX; a.n];
+        let mut is_p = vec![false; a.n];
+        let mut n_p = 0;
+        let mut used = vec![false; n_u];
+        for (f, &g) in layout.free_first.iter().enumerate() {
+            if g < n_u {
+                row_of[f] = g;
+                used[g] = true;
+            } else {
+                row_of[f] = n_u + n_p;
+                is_p[f] = true;
+                n_p += 1;
+            }
+        }
+        let n = n_u + n_p;
+        if n > i32::MAX as usize || a.nnz() + n_u > i32::MAX as usize {
+            return Err(Error::LinearSolve(format!(
+                "{n} unknowns, {} nonzeros: too many for PETSc's 32-bit indices",
+                a.nnz()
+            )));
+        }
+        // Counting sort of the CSC entries by PETSc row; within a row the
+        // columns are then sorted (PETSc's AIJ keeps them sorted).
+        let mut count = vec![0usize; n + 1];
+        for j in 0..a.n {
+            for k in a.col_ptr[j]..a.col_ptr[j + 1] {
+                count[row_of[a.row_idx[k]] + 1] += 1;
+            }
+        }
+        for g in 0..n_u {
+            if !used[g] {
+                count[g + 1] += 1;
+            }
+        }
+        for r in 0..n {
+            count[r + 1] += count[r];
+        }
+        let nnz = count[n];
+        let mut next = count.clone();
+        let mut col = vec![0i32; nnz];
+        let mut src = vec![usize::MAX; nnz];
+        for j in 0..a.n {
+            for k in a.col_ptr[j]..a.col_ptr[j + 1] {
+                let r = row_of[a.row_idx[k]];
+                col[next[r]] = row_of[j] as i32;
+                src[next[r]] = k;
+                next[r] += 1;
+            }
+        }
+        for g in 0..n_u {
+            if !used[g] {
+                col[next[g]] = g as i32;
+                next[g] += 1;
+            }
+        }
+        for r in 0..n {
+            let (s, e) = (count[r], count[r + 1]);
+            let mut row: Vec<(i32, usize)> =
+                col[s..e].iter().copied().zip(src[s..e].iter().copied()).collect();
+            row.sort_unstable_by_key(|&(c, _)| c);
+            for (i, (c, k)) in row.into_iter().enumerate() {
+                col[s + i] = c;
+                src[s + i] = k;
+            }
+        }
+        Ok(Self {
+            n,
+            n_u,
+            row_of,
+            is_p,
+            ptr: count.iter().map(|&c| c as i32).collect(),
+            col,
+            src,
+            val: vec![0.0; nnz],
+        })
+    }
+}
+
+/// The PETSc objects of one solver (dropped with the lock held).
+struct Objects {
+    // Field order is drop order: the KSP first, as it references the rest.
+    ksp: Krylov,
+    a: Matrix,
+    b: Vector,
+    x: Vector,
+    _is_u: IndexSet,
+    _is_p: IndexSet,
+    _near_null: NullSpace,
+}
+
+/// FGMRES + Schur field split through PETSc; see the module docs.
+pub struct PetscKrylov {
+    layout: Layout,
+    options: String,
+    prefix: String,
+    map: Option<Map>,
+    objects: Option<Objects>,
+    /// the field scales of the last `factor`: `s_u`, `s_p`
+    scale: (f64, f64),
+    stats: LinearStats,
+}
+
+// SAFETY: the PETSc handles are only used with the process-wide PETSc lock
+// held (every method and `Drop` take it first), so moving the solver to
+// another thread or sharing `&self` cannot race inside PETSc.
+unsafe impl Send for PetscKrylov {}
+unsafe impl Sync for PetscKrylov {}
+
+impl PetscKrylov {
+    /// A solver for the free unknowns described by `layout`, with the
+    /// PETSc options `options` (from `solver.petsc_options`) over the defaults.
+    pub fn new(layout: Layout, options: &str) -> Result<Self> {
+        // Initialize PETSc now, so a broken installation fails the setup
+        // rather than the first Newton iteration.
+        drop(wrap::lock()?);
+        let id = INSTANCES.fetch_add(1, Ordering::Relaxed);
+        Ok(Self {
+            layout,
+            options: options.to_string(),
+            prefix: format!("biphasic{id}_"),
+            map: None,
+            objects: None,
+            scale: (1.0, 1.0),
+            stats: LinearStats::default(),
+        })
+    }
+
+    fn create(&self, g: &Guard, map: &Map) -> Result<Objects> {
+        let a = Matrix::seq_aij(g, map.n, &map.ptr, &map.col, &map.val)?;
+        let b = Vector::seq(g, map.n)?;
+        let x = Vector::seq(g, map.n)?;
+        let is_u = IndexSet::range(g, 0, map.n_u, 3)?;
+        let is_p = IndexSet::range(g, map.n_u, map.n - map.n_u, 1)?;
+        let coords: Vec<f64> = self.layout.coordinates.iter().flatten().copied().collect();
+        let near_null = NullSpace::rigid_body(g, &coords)?;
+        // PCFIELDSPLIT gives the u block the near-null space composed on its IS.
+        let key = wrap::cstring("nearnullspace")?;
+        petsc!(PetscObjectCompose(is_u.0, key.as_ptr(), near_null.0))?;
+        wrap::insert_options(g, &self.prefix, DEFAULT_OPTIONS)?;
+        wrap::insert_options(g, &self.prefix, &self.options)?;
+        let mut ksp = Krylov(std::ptr::null_mut());
+        petsc!(KSPCreate(wrap::comm(g), &mut ksp.0))?;
+        let prefix = wrap::cstring(&self.prefix)?;
+        petsc!(KSPSetOptionsPrefix(ksp.0, prefix.as_ptr()))?;
+        petsc!(KSPSetOperators(ksp.0, a.0, a.0))?;
+        let mut pc = std::ptr::null_mut();
+        petsc!(KSPGetPC(ksp.0, &mut pc))?;
+        let fieldsplit = wrap::cstring("fieldsplit")?;
+        petsc!(PCSetType(pc, fieldsplit.as_ptr()))?;
+        let (u, p) = (wrap::cstring("u")?, wrap::cstring("p")?);
+        petsc!(PCFieldSplitSetIS(pc, u.as_ptr(), is_u.0))?;
+        petsc!(PCFieldSplitSetIS(pc, p.as_ptr(), is_p.0))?;
+        petsc!(KSPSetFromOptions(ksp.0))?;
+        Ok(Objects {
+            ksp,
+            a,
+            b,
+            x,
+            _is_u: is_u,
+            _is_p: is_p,
+            _near_null: near_null,
+        })
+    }
+
+    fn scaled_norm(&self, v: &[f64], is_p: &[bool]) -> f64 {
+        v.iter()
+            .zip(is_p)
+            .map(|(x, &p)| (x * if p { self.scale.1 } else { self.scale.0 }).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    }
+}
+
+/// PETSc's name of a `KSPConvergedReason`.
+fn reason_name(r: i32) -> &'static str {
+    match r {
+        2 => "CONVERGED_RTOL",
+        3 => "CONVERGED_ATOL",
+        4 => "CONVERGED_ITS",
+        -2 => "DIVERGED_NULL",
+        -3 => "DIVERGED_ITS",
+        -4 => "DIVERGED_DTOL",
+        -5 => "DIVERGED_BREAKDOWN",
+        -6 => "DIVERGED_BREAKDOWN_BICG",
+        -7 => "DIVERGED_NONSYMMETRIC",
+        -8 => "DIVERGED_INDEFINITE_PC",
+        -9 => "DIVERGED_NANORINF",
+        -10 => "DIVERGED_INDEFINITE_MAT",
+        -11 => "DIVERGED_PC_FAILED",
+        _ => "other",
+    }
+}
+
+impl LinearSolver for PetscKrylov {
+    fn factor(&mut self, a: &SparseMatrix) -> Result<()> {
+        let clock = std::time::Instant::now();
+        let g = wrap::lock()?;
+        if self.map.is_none() {
+            self.map = Some(Map::new(&self.layout, a)?);
+        }
+        let map = self.map.as_mut().expect("set above");
+        // One scale per field: 1/sqrt(mean |a_ii|).
+        let (mut sum, mut cnt) = ([0.0f64; 2], [0usize; 2]);
+        for j in 0..a.n {
+            let f = map.is_p[j] as usize;
+            if let Some(k) = a.position(j, j) {
+                sum[f] += a.values[k].abs();
+            }
+            cnt[f] += 1;
+        }
+        let s = |f: usize| {
+            let m = sum[f] / cnt[f].max(1) as f64;
+            if m > 0.0 && m.is_finite() {
+                1.0 / m.sqrt()
+            } else {
+                1.0
+            }
+        };
+        self.scale = (s(0), s(1));
+        let sf = |p: bool| if p { self.scale.1 } else { self.scale.0 };
+        // Column of each CSC entry, for the column scale.
+        let mut col_of = vec![0usize; a.nnz()];
+        for j in 0..a.n {
+            col_of[a.col_ptr[j]..a.col_ptr[j + 1]].fill(j);
+        }
+        for (v, &k) in map.val.iter_mut().zip(&map.src) {
+            *v = if k == usize::MAX {
+                1.0
+            } else {
+                a.values[k] * sf(map.is_p[a.row_idx[k]]) * sf(map.is_p[col_of[k]])
+            };
+        }
+        if map.val.iter().any(|v| !v.is_finite()) {
+            return Err(Error::LinearSolve(
+                "the tangent matrix has non-finite entries".into(),
+            ));
+        }
+        let map = self.map.as_ref().expect("set above");
+        if self.objects.is_none() {
+            self.objects = Some(self.create(&g, map)?);
+        } else {
+            let o = self.objects.as_mut().expect("checked");
+            o.a.set_values(&g, &map.ptr, &map.col, &map.val)?;
+            // New values: the next setup rebuilds the preconditioner.
+            petsc!(KSPSetOperators(o.ksp.0, o.a.0, o.a.0))?;
+        }
+        let o = self.objects.as_ref().expect("set above");
+        petsc!(KSPSetUp(o.ksp.0))?;
+        drop(g);
+        self.stats.factorizations += 1;
+        self.stats.factor_seconds += clock.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    fn solve(&mut self, a: &SparseMatrix, b: &[f64]) -> Result<Vec<f64>> {
+        let clock = std::time::Instant::now();
+        let g = wrap::lock()?;
+        let (map, o) = match (self.map.as_ref(), self.objects.as_mut()) {
+            (Some(m), Some(o)) => (m, o),
+            _ => return Err(Error::LinearSolve("solve before factor".into())),
+        };
+        let (su, sp) = self.scale;
+        let sf = |p: bool| if p { sp } else { su };
+        let n = map.n;
+        o.b.with_values(
+            &g,
+            |v| {
+                v.fill(0.0);
+                for (f, &r) in map.row_of.iter().enumerate() {
+                    v[r] = b[f] * sf(map.is_p[f]);
+                }
+            },
+            n,
+        )?;
+        o.x.with_values(&g, |v| v.fill(0.0), n)?;
+        let t0 = std::time::Instant::now();
+        petsc!(KSPSolve(o.ksp.0, o.b.0, o.x.0))?;
+        if std::env::var_os("BIPHASIC_PETSC_TRACE").is_some() {
+            eprintln!("KSPSolve {:.3} s", t0.elapsed().as_secs_f64());
+        }
+        let mut reason = 0;
+        petsc!(KSPGetConvergedReason(o.ksp.0, &mut reason))?;
+        let mut its = 0;
+        petsc!(KSPGetIterationNumber(o.ksp.0, &mut its))?;
+        let x: Vec<f64> = o.x.with_values(
+            &g,
+            |v| {
+                map.row_of
+                    .iter()
+                    .enumerate()
+                    .map(|(f, &r)| v[r] * sf(map.is_p[f]))
+                    .collect()
+            },
+            n,
+        )?;
+        drop(g);
+        self.stats.solves += 1;
+        self.stats.krylov_iterations += its.max(0) as usize;
+        let map = self.map.as_ref().expect("checked");
+        // The true residual, in the scaled norm the KSP worked in.
+        let mut r = vec![0.0; b.len()];
+        a.mul(&x, &mut r);
+        r.iter_mut().zip(b).for_each(|(r, b)| *r = b - *r);
+        let bn = self.scaled_norm(b, &map.is_p);
+        let rel = if bn > 0.0 {
+            self.scaled_norm(&r, &map.is_p) / bn
+        } else {
+            0.0
+        };
+        self.stats.solve_seconds += clock.elapsed().as_secs_f64();
+        if reason <= 0 || !(rel < ACCEPT) {
+            return Err(Error::LinearSolve(format!(
+                "PETSc KSP: {} after {its} iterations, true relative residual {rel:.2e}",
+                reason_name(reason)
+            )));
+        }
+        Ok(x)
+    }
+
+    fn kind(&self) -> LinearKind {
+        LinearKind::Petsc
+    }
+    fn stats(&self) -> &LinearStats {
+        &self.stats
+    }
+    fn stats_mut(&mut self) -> &mut LinearStats {
+        &mut self.stats
+    }
+}
+
+impl Drop for PetscKrylov {
+    fn drop(&mut self) {
+        if let Some(o) = self.objects.take() {
+            let g = wrap::lock();
+            drop(o);
+            drop(g);
+        }
+    }
+}
