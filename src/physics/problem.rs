@@ -629,6 +629,8 @@ impl Problem3d {
             free_first: free_first.clone(),
             n_u,
             coordinates: mesh.nodes.iter().map(|x| [x.x, x.y, x.z]).collect(),
+            p_cells: dofs.iter().map(|d| [d[30], d[31], d[32], d[33]]).collect(),
+            p_cell_volumes: geometry.iter().map(|g| g.volume()).collect(),
         };
         let linear = crate::solver::linear::build(
             setup.controls.linear,

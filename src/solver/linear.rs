@@ -36,6 +36,11 @@ pub struct Layout {
     pub n_u: usize,
     /// the reference coordinates of each node (m)
     pub coordinates: Vec<[f64; 3]>,
+    /// the global pressure unknowns of each element's corners (for a P1
+    /// pressure mass matrix: the Schur complement's preconditioner)
+    pub p_cells: Vec<[usize; 4]>,
+    /// each element's reference volume (m³)
+    pub p_cell_volumes: Vec<f64>,
 }
 
 /// The solver of `kind`: faer's LU or LDLᵀ (`signs`, see [`faer`]), or

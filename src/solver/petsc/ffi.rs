@@ -44,6 +44,12 @@ pub const INSERT_VALUES: c_int = 1;
 pub const MAT_FINAL_ASSEMBLY: c_int = 0;
 /// `PetscCopyMode`: `PETSC_COPY_VALUES, PETSC_OWN_POINTER, PETSC_USE_POINTER`
 pub const PETSC_COPY_VALUES: c_int = 0;
+/// `PCCompositeType`: `ADDITIVE, MULTIPLICATIVE, SYMMETRIC_MULTIPLICATIVE, SPECIAL, SCHUR, GKB`
+pub const PC_COMPOSITE_SCHUR: c_int = 4;
+/// `PCFieldSplitSchurPreType`: `SELF, SELFP, A11, USER, FULL`
+pub const PC_FIELDSPLIT_SCHUR_PRE_SELFP: c_int = 1;
+/// `PCFieldSplitSchurPreType::PC_FIELDSPLIT_SCHUR_PRE_USER`
+pub const PC_FIELDSPLIT_SCHUR_PRE_USER: c_int = 3;
 /// `KSPConvergedReason`: positive converged, negative diverged, 0 iterating.
 pub type KSPConvergedReason = c_int;
 
@@ -94,6 +100,13 @@ extern "C" {
     pub fn PetscOptionsInsertString(options: PetscOptions, s: *const c_char) -> PetscErrorCode;
     pub fn PetscOptionsPrefixPush(options: PetscOptions, prefix: *const c_char) -> PetscErrorCode;
     pub fn PetscOptionsPrefixPop(options: PetscOptions) -> PetscErrorCode;
+    pub fn PetscOptionsGetReal(
+        options: PetscOptions,
+        pre: *const c_char,
+        name: *const c_char,
+        value: *mut PetscReal,
+        set: *mut PetscBool,
+    ) -> PetscErrorCode;
 
     pub fn PetscObjectCompose(
         obj: PetscObject,
@@ -163,4 +176,8 @@ extern "C" {
 
     pub fn PCSetType(pc: PC, t: *const c_char) -> PetscErrorCode;
     pub fn PCFieldSplitSetIS(pc: PC, name: *const c_char, is: IS) -> PetscErrorCode;
+    /// `t`: a `PCCompositeType` (`PC_COMPOSITE_SCHUR` = 4)
+    pub fn PCFieldSplitSetType(pc: PC, t: c_int) -> PetscErrorCode;
+    /// `type`: a `PCFieldSplitSchurPreType` (`SELF, SELFP, A11, USER, FULL`)
+    pub fn PCFieldSplitSetSchurPre(pc: PC, t: c_int, pre: Mat) -> PetscErrorCode;
 }

@@ -55,9 +55,8 @@ use wrap::{petsc, Guard, IndexSet, Krylov, Matrix, NullSpace, Vector};
 pub const DEFAULT_OPTIONS: &str = "-ksp_type fgmres -ksp_rtol 1e-8 -ksp_max_it 500 \
      -ksp_gmres_restart 200 \
      -pc_fieldsplit_type schur -pc_fieldsplit_schur_fact_type upper \
-     -pc_fieldsplit_schur_precondition selfp \
-     -fieldsplit_u_ksp_type preonly -fieldsplit_u_pc_type gamg \
-     -fieldsplit_p_ksp_type preonly -fieldsplit_p_pc_type gamg";
+     -fieldsplit_u_ksp_type preonly -fieldsplit_u_pc_type hypre \
+     -fieldsplit_p_ksp_type preonly -fieldsplit_p_pc_type hypre";
 
 /// Largest true relative residual (scaled norm) a solve may return: faer's
 /// acceptance threshold, so Newton sees the same quality of step.
@@ -80,9 +79,63 @@ struct Map {
     /// `usize::MAX` for the unit diagonal of a decoupled row
     src: Vec<usize>,
     val: Vec<f64>,
+    /// the pressure block's CSR pattern (rows and columns from 0), the
+    /// position of each entry in `val`, and the P1 mass matrix on it (m³)
+    p_ptr: Vec<i32>,
+    p_col: Vec<i32>,
+    p_src: Vec<usize>,
+    mass: Vec<f64>,
+    /// position in `val` of each u row's diagonal
+    u_diag: Vec<usize>,
 }
 
 impl Map {
+    /// `S_mass = A_pp + c α M` in the scaled space: the Schur complement
+    /// `A_pp − A_pu A_uu⁻¹ A_up` with `A_uu⁻¹`'s part replaced by the pressure
+    /// mass matrix, scaled (α) so that its trace equals that of selfp's
+    /// `−A_pu diag(A_uu)⁻¹ A_up`. For P2/P1 that term is a mass matrix over
+    /// the solid's modulus (as the Stokes Schur complement is the pressure
+    /// mass over the viscosity), while selfp's diagonal approximation of
+    /// `A_uu⁻¹` makes it Laplacian-like. `c` is `-schur_mass`.
+    fn schur_mass(&self, s_p: f64, c: f64) -> Vec<f64> {
+        let n_u = self.n_u;
+        let find = |r: usize, col: usize| -> Option<usize> {
+            let (s, e) = (self.ptr[r] as usize, self.ptr[r + 1] as usize);
+            self.col[s..e].binary_search(&(col as i32)).ok().map(|i| s + i)
+        };
+        let mut trace_selfp = 0.0;
+        for j in n_u..self.n {
+            for k in self.ptr[j] as usize..self.ptr[j + 1] as usize {
+                let i = self.col[k] as usize;
+                if i >= n_u {
+                    continue;
+                }
+                if let (Some(up), Some(&d)) = (find(i, j), self.u_diag.get(i)) {
+                    if d != usize::MAX && self.val[d] != 0.0 {
+                        trace_selfp -= self.val[k] * self.val[up] / self.val[d];
+                    }
+                }
+            }
+        }
+        let mut trace_mass = 0.0;
+        for r in 0..self.p_ptr.len() - 1 {
+            for k in self.p_ptr[r] as usize..self.p_ptr[r + 1] as usize {
+                if self.p_col[k] as usize == r {
+                    trace_mass += self.mass[k] * s_p * s_p;
+                }
+            }
+        }
+        let alpha = if trace_mass > 0.0 { trace_selfp / trace_mass } else { 0.0 };
+        if std::env::var_os("BIPHASIC_PETSC_TRACE").is_some() {
+            eprintln!("schur_mass: c = {c}, trace selfp {trace_selfp:.3e}, trace mass {trace_mass:.3e}");
+        }
+        self.p_src
+            .iter()
+            .zip(&self.mass)
+            .map(|(&k, &m)| self.val[k] + c * alpha * m * s_p * s_p)
+            .collect()
+    }
+
     fn new(layout: &Layout, a: &SparseMatrix) -> Result<Self> {
         let n_u = layout.n_u;
         let mut row_of = vec![usize::MAX; a.n];
@@ -150,15 +203,57 @@ impl Map {
                 src[s + i] = k;
             }
         }
+        let ptr: Vec<i32> = count.iter().map(|&c| c as i32).collect();
+        let find = |r: usize, c: usize| -> Option<usize> {
+            let (s, e) = (ptr[r] as usize, ptr[r + 1] as usize);
+            col[s..e].binary_search(&(c as i32)).ok().map(|i| s + i)
+        };
+        let u_diag: Vec<usize> = (0..n_u).map(|r| find(r, r).unwrap_or(usize::MAX)).collect();
+        let (mut p_ptr, mut p_col, mut p_src) = (vec![0i32], Vec::new(), Vec::new());
+        for r in n_u..n {
+            for k in ptr[r] as usize..ptr[r + 1] as usize {
+                if col[k] as usize >= n_u {
+                    p_col.push(col[k] - n_u as i32);
+                    p_src.push(k);
+                }
+            }
+            p_ptr.push(p_col.len() as i32);
+        }
+        // P1 mass matrix, ∫ ψ_a ψ_b dV = V (1 + δ_ab) / 20 on a straight
+        // tetrahedron, on the free pressures (a fixed p has no row).
+        let mut p_of = std::collections::HashMap::new();
+        for (f, &g) in layout.free_first.iter().enumerate() {
+            if g >= n_u {
+                p_of.insert(g, row_of[f] - n_u);
+            }
+        }
+        let mut mass = vec![0.0; p_col.len()];
+        for (cell, &v) in layout.p_cells.iter().zip(&layout.p_cell_volumes) {
+            for a in 0..4 {
+                let Some(&ka) = p_of.get(&cell[a]) else { continue };
+                for b in 0..4 {
+                    let Some(&kb) = p_of.get(&cell[b]) else { continue };
+                    let (s, e) = (p_ptr[ka] as usize, p_ptr[ka + 1] as usize);
+                    if let Ok(i) = p_col[s..e].binary_search(&(kb as i32)) {
+                        mass[s + i] += v * if a == b { 2.0 } else { 1.0 } / 20.0;
+                    }
+                }
+            }
+        }
         Ok(Self {
             n,
             n_u,
             row_of,
             is_p,
-            ptr: count.iter().map(|&c| c as i32).collect(),
+            ptr,
             col,
             src,
             val: vec![0.0; nnz],
+            p_ptr,
+            p_col,
+            p_src,
+            mass,
+            u_diag,
         })
     }
 }
@@ -173,6 +268,8 @@ struct Objects {
     _is_u: IndexSet,
     _is_p: IndexSet,
     _near_null: NullSpace,
+    /// the Schur complement's preconditioning matrix (`-schur_mass` > 0)
+    schur: Option<Matrix>,
 }
 
 /// FGMRES + Schur field split through PETSc; see the module docs.
@@ -184,6 +281,9 @@ pub struct PetscKrylov {
     objects: Option<Objects>,
     /// the field scales of the last `factor`: `s_u`, `s_p`
     scale: (f64, f64),
+    /// `-schur_mass`: the weight of the pressure mass matrix in the Schur
+    /// complement's preconditioner (0: PETSc's selfp alone)
+    schur_mass: f64,
     stats: LinearStats,
 }
 
@@ -208,11 +308,12 @@ impl PetscKrylov {
             map: None,
             objects: None,
             scale: (1.0, 1.0),
+            schur_mass: 1.0,
             stats: LinearStats::default(),
         })
     }
 
-    fn create(&self, g: &Guard, map: &Map) -> Result<Objects> {
+    fn create(&mut self, g: &Guard, map: &Map) -> Result<Objects> {
         let a = Matrix::seq_aij(g, map.n, &map.ptr, &map.col, &map.val)?;
         let b = Vector::seq(g, map.n)?;
         let x = Vector::seq(g, map.n)?;
@@ -237,6 +338,24 @@ impl PetscKrylov {
         let (u, p) = (wrap::cstring("u")?, wrap::cstring("p")?);
         petsc!(PCFieldSplitSetIS(pc, u.as_ptr(), is_u.0))?;
         petsc!(PCFieldSplitSetIS(pc, p.as_ptr(), is_p.0))?;
+        // The Schur type first: PCFieldSplitSetSchurPre is a method of
+        // that type only (a silent no-op before it).
+        petsc!(PCFieldSplitSetType(pc, ffi::PC_COMPOSITE_SCHUR))?;
+        self.schur_mass = wrap::option_real(g, &self.prefix, "-schur_mass")?.unwrap_or(1.0);
+        let schur = if self.schur_mass > 0.0 {
+            let v = map.schur_mass(self.scale.1, self.schur_mass);
+            let m = Matrix::seq_aij(g, map.n - map.n_u, &map.p_ptr, &map.p_col, &v)?;
+            petsc!(PCFieldSplitSetSchurPre(pc, ffi::PC_FIELDSPLIT_SCHUR_PRE_USER, m.0))?;
+            Some(m)
+        } else {
+            // selfp: A_pp − A_pu diag(A_uu)⁻¹ A_up
+            petsc!(PCFieldSplitSetSchurPre(
+                pc,
+                ffi::PC_FIELDSPLIT_SCHUR_PRE_SELFP,
+                std::ptr::null_mut()
+            ))?;
+            None
+        };
         petsc!(KSPSetFromOptions(ksp.0))?;
         Ok(Objects {
             ksp,
@@ -246,6 +365,7 @@ impl PetscKrylov {
             _is_u: is_u,
             _is_p: is_p,
             _near_null: near_null,
+            schur,
         })
     }
 
@@ -322,12 +442,19 @@ impl LinearSolver for PetscKrylov {
                 "the tangent matrix has non-finite entries".into(),
             ));
         }
-        let map = self.map.as_ref().expect("set above");
+        let map = self.map.take().expect("set above");
         if self.objects.is_none() {
-            self.objects = Some(self.create(&g, map)?);
+            let o = self.create(&g, &map);
+            self.map = Some(map);
+            self.objects = Some(o?);
         } else {
             let o = self.objects.as_mut().expect("checked");
             o.a.set_values(&g, &map.ptr, &map.col, &map.val)?;
+            if let Some(m) = o.schur.as_mut() {
+                let v = map.schur_mass(self.scale.1, self.schur_mass);
+                m.set_values(&g, &map.p_ptr, &map.p_col, &v)?;
+            }
+            self.map = Some(map);
             // New values: the next setup rebuilds the preconditioner.
             petsc!(KSPSetOperators(o.ksp.0, o.a.0, o.a.0))?;
         }

@@ -160,6 +160,14 @@ pub fn insert_options(_: &Guard, prefix: &str, options: &str) -> Result<()> {
     r
 }
 
+/// The real option `-<prefix><name>`, if set.
+pub fn option_real(_: &Guard, prefix: &str, name: &str) -> Result<Option<f64>> {
+    let (p, n) = (cstring(prefix)?, cstring(name)?);
+    let (mut v, mut set) = (0.0, ffi::PETSC_FALSE);
+    petsc!(PetscOptionsGetReal(std::ptr::null_mut(), p.as_ptr(), n.as_ptr(), &mut v, &mut set))?;
+    Ok((set == ffi::PETSC_TRUE).then_some(v))
+}
+
 macro_rules! handle {
     ($name:ident, $ty:ident, $destroy:ident) => {
         /// An owned PETSc object, destroyed on drop (with the lock held by
