@@ -307,7 +307,7 @@ pub fn run(loaded: &LoadedCase, out: &Path, report: &mut Reporter) -> Result<Run
     ));
     if let Some(why) = &pb.linear_fallback {
         report.line(format!(
-            "  LDLᵀ of the symmetric tangent failed ({why}); the run went on with LU of the consistent tangent"
+            "  the linear solver failed ({why}); the run went on with LU of the consistent tangent"
         ));
     }
     if let Some(e) = &run.failure {
