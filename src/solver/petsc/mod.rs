@@ -52,10 +52,24 @@ use wrap::{petsc, Guard, IndexSet, Krylov, Matrix, NullSpace, Vector};
 /// The solver's defaults, chosen by the measurements in the README
 /// (section "Iterative solver (PETSc)"). The case's `solver.petsc_options`
 /// come after them and win.
+///
+/// Measured on the default mesh (graded, 11.8k unknowns, 50 layers with
+/// elements ~30× flatter than wide), the first 72 solves: with exact (LU)
+/// blocks, selfp needs far more FGMRES iterations than the mass-matrix
+/// Schur preconditioner (14 with it); BoomerAMG at its defaults on the u
+/// block needed 166 iterations per solve, with HMIS coarsening, ext+i
+/// interpolation and a strong threshold of 0.8 (the flat elements couple
+/// strongly in one direction only) 38, at 0.40 s per solve with P_max 4;
+/// GAMG did not converge in 500. Upper factorization beat full and lower
+/// per second. The restart of 100 bounds FGMRES's memory (2 × 100 vectors).
 pub const DEFAULT_OPTIONS: &str = "-ksp_type fgmres -ksp_rtol 1e-8 -ksp_max_it 500 \
-     -ksp_gmres_restart 200 \
+     -ksp_gmres_restart 100 \
      -pc_fieldsplit_type schur -pc_fieldsplit_schur_fact_type upper \
      -fieldsplit_u_ksp_type preonly -fieldsplit_u_pc_type hypre \
+     -fieldsplit_u_pc_hypre_boomeramg_coarsen_type HMIS \
+     -fieldsplit_u_pc_hypre_boomeramg_interp_type ext+i \
+     -fieldsplit_u_pc_hypre_boomeramg_strong_threshold 0.8 \
+     -fieldsplit_u_pc_hypre_boomeramg_P_max 4 \
      -fieldsplit_p_ksp_type preonly -fieldsplit_p_pc_type hypre";
 
 /// Largest true relative residual (scaled norm) a solve may return: faer's
