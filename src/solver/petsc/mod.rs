@@ -36,6 +36,17 @@
 //!   case's options override the defaults. The splits themselves are set
 //!   in code (`PCFieldSplitSetIS`, names `u` and `p`), so the option names
 //!   are PETSc's usual ones (`-fieldsplit_u_pc_type hypre`, …).
+//! - Schur complement. PETSc's `selfp` (`A_pp − A_pu diag(A_uu)⁻¹ A_up`)
+//!   is a poor approximation for P2/P1: with exact block solves it needed
+//!   38 FGMRES iterations per solve on the coarse cylinder and ~220 with
+//!   AMG on the graded one. The default replaces the `diag(A_uu)⁻¹` term
+//!   by the P1 pressure mass matrix (`Map::schur_mass`), as for Stokes
+//!   (16.7 and 38 iterations). The mass matrix is assembled here from the
+//!   elements' pressure corners and volumes (`Layout::p_cells`).
+//! - Diagnostics: PETSc's own options work (`-ksp_converged_reason`,
+//!   `-ksp_view`, `-ksp_monitor_true_residual`); `BIPHASIC_PETSC_TRACE=1`
+//!   in the environment also prints each KSPSolve's time and the Schur
+//!   scaling. `-log_view` prints nothing: PETSc is never finalized.
 //! - PETSc's own times are not split: the AMG setup happens partly in
 //!   `KSPSetUp` (counted as factorization) and partly in the first
 //!   `KSPSolve` after it (counted as solve).
