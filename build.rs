@@ -80,8 +80,9 @@ mod petsc {
         };
         println!("cargo:rerun-if-changed={}", conf.display());
         let defined = |m: &str| {
-            text.lines()
-                .any(|l| l.trim_start().starts_with("#define") && l.split_whitespace().nth(1) == Some(m))
+            text.lines().any(|l| {
+                l.trim_start().starts_with("#define") && l.split_whitespace().nth(1) == Some(m)
+            })
         };
         if defined("PETSC_USE_64BIT_INDICES") {
             panic!("{}: PETSc was built with 64-bit indices; src/solver/petsc/ffi.rs assumes 32-bit PetscInt", conf.display());

@@ -43,7 +43,12 @@ fn petsc_and_lu_give_the_same_solution() {
     let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
     assert!(rel(petsc.0, lu.0) < 1e-5, "u_top {} vs {}", petsc.0, lu.0);
     assert!(rel(petsc.1, lu.1) < 1e-5, "outflow {} vs {}", petsc.1, lu.1);
-    assert!(rel(petsc.2, lu.2) < 1e-5, "p_bottom {} vs {}", petsc.2, lu.2);
+    assert!(
+        rel(petsc.2, lu.2) < 1e-5,
+        "p_bottom {} vs {}",
+        petsc.2,
+        lu.2
+    );
 }
 
 /// A Krylov solve that fails (here: one FGMRES iteration allowed) is an

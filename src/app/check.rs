@@ -178,7 +178,8 @@ pub fn describe_3d(loaded: &LoadedCase, s: &Setup3d) -> Lines {
             match c.linear {
                 LinearKind::Lu => "sparse LU of the tangent",
                 LinearKind::Ldlt => "sparse LDLᵀ of the symmetric tangent",
-                LinearKind::Petsc => "PETSc FGMRES with a Schur field split and AMG, on the tangent",
+                LinearKind::Petsc =>
+                    "PETSc FGMRES with a Schur field split and AMG, on the tangent",
             },
             c.quadrature_degree
         ),

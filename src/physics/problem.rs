@@ -924,7 +924,8 @@ impl Problem3d {
     /// γ = 4 kg, at t = 59 s). A residual at round-off (1e-14) also ends
     /// the iteration, so the test can always be met.
     ///
-    /// When LDLᵀ fails (a pivot lost, an inaccurate solve), the run goes on
+    /// When LDLᵀ or the PETSc Krylov solver fails (a pivot lost, an
+    /// inaccurate solve, no convergence), the run goes on
     /// with LU of the consistent tangent from the same iterate: the symmetric
     /// approximation is what failed, not necessarily the step.
     pub fn newton(

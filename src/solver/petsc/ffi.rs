@@ -82,10 +82,7 @@ extern "C" {
         text: *mut *const c_char,
         specific: *mut *mut c_char,
     ) -> PetscErrorCode;
-    pub fn PetscPushErrorHandler(
-        handler: PetscErrorHandler,
-        ctx: *mut c_void,
-    ) -> PetscErrorCode;
+    pub fn PetscPushErrorHandler(handler: PetscErrorHandler, ctx: *mut c_void) -> PetscErrorCode;
     pub fn PetscReturnErrorHandler(
         comm: MPI_Comm,
         line: c_int,
@@ -115,8 +112,13 @@ extern "C" {
     ) -> PetscErrorCode;
 
     pub fn MatCreate(comm: MPI_Comm, a: *mut Mat) -> PetscErrorCode;
-    pub fn MatSetSizes(a: Mat, m: PetscInt, n: PetscInt, mm: PetscInt, nn: PetscInt)
-        -> PetscErrorCode;
+    pub fn MatSetSizes(
+        a: Mat,
+        m: PetscInt,
+        n: PetscInt,
+        mm: PetscInt,
+        nn: PetscInt,
+    ) -> PetscErrorCode;
     pub fn MatSetType(a: Mat, t: *const c_char) -> PetscErrorCode;
     pub fn MatSeqAIJSetPreallocationCSR(
         a: Mat,

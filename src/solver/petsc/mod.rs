@@ -126,7 +126,10 @@ impl Map {
         let n_u = self.n_u;
         let find = |r: usize, col: usize| -> Option<usize> {
             let (s, e) = (self.ptr[r] as usize, self.ptr[r + 1] as usize);
-            self.col[s..e].binary_search(&(col as i32)).ok().map(|i| s + i)
+            self.col[s..e]
+                .binary_search(&(col as i32))
+                .ok()
+                .map(|i| s + i)
         };
         let mut trace_selfp = 0.0;
         for j in n_u..self.n {
@@ -150,9 +153,15 @@ impl Map {
                 }
             }
         }
-        let alpha = if trace_mass > 0.0 { trace_selfp / trace_mass } else { 0.0 };
+        let alpha = if trace_mass > 0.0 {
+            trace_selfp / trace_mass
+        } else {
+            0.0
+        };
         if std::env::var_os("BIPHASIC_PETSC_TRACE").is_some() {
-            eprintln!("schur_mass: c = {c}, trace selfp {trace_selfp:.3e}, trace mass {trace_mass:.3e}");
+            eprintln!(
+                "schur_mass: c = {c}, trace selfp {trace_selfp:.3e}, trace mass {trace_mass:.3e}"
+            );
         }
         self.p_src
             .iter()
@@ -220,8 +229,11 @@ impl Map {
         }
         for r in 0..n {
             let (s, e) = (count[r], count[r + 1]);
-            let mut row: Vec<(i32, usize)> =
-                col[s..e].iter().copied().zip(src[s..e].iter().copied()).collect();
+            let mut row: Vec<(i32, usize)> = col[s..e]
+                .iter()
+                .copied()
+                .zip(src[s..e].iter().copied())
+                .collect();
             row.sort_unstable_by_key(|&(c, _)| c);
             for (i, (c, k)) in row.into_iter().enumerate() {
                 col[s + i] = c;
@@ -255,9 +267,13 @@ impl Map {
         let mut mass = vec![0.0; p_col.len()];
         for (cell, &v) in layout.p_cells.iter().zip(&layout.p_cell_volumes) {
             for a in 0..4 {
-                let Some(&ka) = p_of.get(&cell[a]) else { continue };
+                let Some(&ka) = p_of.get(&cell[a]) else {
+                    continue;
+                };
                 for b in 0..4 {
-                    let Some(&kb) = p_of.get(&cell[b]) else { continue };
+                    let Some(&kb) = p_of.get(&cell[b]) else {
+                        continue;
+                    };
                     let (s, e) = (p_ptr[ka] as usize, p_ptr[ka + 1] as usize);
                     if let Ok(i) = p_col[s..e].binary_search(&(kb as i32)) {
                         mass[s + i] += v * if a == b { 2.0 } else { 1.0 } / 20.0;
@@ -370,7 +386,11 @@ impl PetscKrylov {
         let schur = if self.schur_mass > 0.0 {
             let v = map.schur_mass(self.scale.1, self.schur_mass);
             let m = Matrix::seq_aij(g, map.n - map.n_u, &map.p_ptr, &map.p_col, &v)?;
-            petsc!(PCFieldSplitSetSchurPre(pc, ffi::PC_FIELDSPLIT_SCHUR_PRE_USER, m.0))?;
+            petsc!(PCFieldSplitSetSchurPre(
+                pc,
+                ffi::PC_FIELDSPLIT_SCHUR_PRE_USER,
+                m.0
+            ))?;
             Some(m)
         } else {
             // selfp: A_pp − A_pu diag(A_uu)⁻¹ A_up

@@ -69,7 +69,12 @@ unsafe extern "C" fn record_error(
     // p == PETSC_ERROR_INITIAL (0) is where the error was raised; the
     // callers' frames that follow add nothing a user needs.
     if p == 0 {
-        let m = format!("{} (in {} at {}:{line})", text(mess).trim(), text(func), text(file));
+        let m = format!(
+            "{} (in {} at {}:{line})",
+            text(mess).trim(),
+            text(func),
+            text(file)
+        );
         MESSAGE.with(|s| *s.borrow_mut() = m);
     }
     n
@@ -88,9 +93,7 @@ fn initialize() -> std::result::Result<(), String> {
     let argv_ptr: &'static mut *mut *mut c_char = Box::leak(Box::new(argv.as_mut_ptr()));
     // SAFETY: called once (OnceLock) with the lock held; argc/argv are valid
     // for the life of the process.
-    let code = unsafe {
-        ffi::PetscInitialize(argc, argv_ptr, std::ptr::null(), std::ptr::null())
-    };
+    let code = unsafe { ffi::PetscInitialize(argc, argv_ptr, std::ptr::null(), std::ptr::null()) };
     if code != 0 {
         return Err(format!("PetscInitialize returned error {code}"));
     }
@@ -114,7 +117,9 @@ pub fn check(code: ffi::PetscErrorCode, call: &str) -> Result<()> {
         unsafe { ffi::PetscErrorMessage(code, &mut text, std::ptr::null_mut()) };
         if !text.is_null() {
             // SAFETY: a static NUL-terminated string.
-            message = unsafe { CStr::from_ptr(text) }.to_string_lossy().into_owned();
+            message = unsafe { CStr::from_ptr(text) }
+                .to_string_lossy()
+                .into_owned();
         }
     }
     Err(Error::Petsc {
@@ -164,7 +169,13 @@ pub fn insert_options(_: &Guard, prefix: &str, options: &str) -> Result<()> {
 pub fn option_real(_: &Guard, prefix: &str, name: &str) -> Result<Option<f64>> {
     let (p, n) = (cstring(prefix)?, cstring(name)?);
     let (mut v, mut set) = (0.0, ffi::PETSC_FALSE);
-    petsc!(PetscOptionsGetReal(std::ptr::null_mut(), p.as_ptr(), n.as_ptr(), &mut v, &mut set))?;
+    petsc!(PetscOptionsGetReal(
+        std::ptr::null_mut(),
+        p.as_ptr(),
+        n.as_ptr(),
+        &mut v,
+        &mut set
+    ))?;
     Ok((set == ffi::PETSC_TRUE).then_some(v))
 }
 
@@ -201,7 +212,12 @@ impl Matrix {
         petsc!(MatCreate(comm(g), &mut m.0))?;
         petsc!(MatSetSizes(m.0, n, n, n, n))?;
         petsc!(MatSetType(m.0, ty.as_ptr()))?;
-        petsc!(MatSeqAIJSetPreallocationCSR(m.0, ptr.as_ptr(), col.as_ptr(), val.as_ptr()))?;
+        petsc!(MatSeqAIJSetPreallocationCSR(
+            m.0,
+            ptr.as_ptr(),
+            col.as_ptr(),
+            val.as_ptr()
+        ))?;
         Ok(m)
     }
 
@@ -233,7 +249,12 @@ impl Vector {
     }
 
     /// Run `f` on the vector's values (VecGetArray … VecRestoreArray).
-    pub fn with_values<R>(&mut self, _: &Guard, f: impl FnOnce(&mut [f64]) -> R, n: usize) -> Result<R> {
+    pub fn with_values<R>(
+        &mut self,
+        _: &Guard,
+        f: impl FnOnce(&mut [f64]) -> R,
+        n: usize,
+    ) -> Result<R> {
         let mut p: *mut f64 = std::ptr::null_mut();
         petsc!(VecGetArray(self.0, &mut p))?;
         // SAFETY: a sequential vector of length n owns n contiguous values.
@@ -247,7 +268,13 @@ impl IndexSet {
     /// `first, first + 1, …, first + n − 1` with block size `bs`.
     pub fn range(g: &Guard, first: usize, n: usize, bs: usize) -> Result<Self> {
         let mut is = IndexSet(std::ptr::null_mut());
-        petsc!(ISCreateStride(comm(g), n as ffi::PetscInt, first as ffi::PetscInt, 1, &mut is.0))?;
+        petsc!(ISCreateStride(
+            comm(g),
+            n as ffi::PetscInt,
+            first as ffi::PetscInt,
+            1,
+            &mut is.0
+        ))?;
         if bs > 1 {
             petsc!(ISSetBlockSize(is.0, bs as ffi::PetscInt))?;
         }
