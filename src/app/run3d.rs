@@ -204,6 +204,7 @@ pub fn run(
         .collect();
     let details = serde_json::json!({
         "factorizations": run.stats.factorizations,
+        "krylov_iterations": run.stats.krylov_iterations,
         "assembly_seconds": run.stats.assembly_seconds,
         "factor_seconds": run.stats.factor_seconds,
         "solve_seconds": run.stats.solve_seconds,
@@ -235,11 +236,16 @@ pub fn run(
     io::write_summary(out, &summary)?;
     let s = &run.stats;
     report.line(format!(
-        "  {} steps ({} rejected), {} Newton iterations, {} factorizations; assembly {:.1} s, factorization {:.1} s, solve {:.1} s; wall {:.1} s, peak memory {:.0} MiB",
+        "  {} steps ({} rejected), {} Newton iterations, {} factorizations{}; assembly {:.1} s, factorization {:.1} s, solve {:.1} s; wall {:.1} s, peak memory {:.0} MiB",
         s.steps,
         s.rejected_steps,
         s.newton_iterations,
         s.factorizations,
+        if s.krylov_iterations > 0 {
+            format!(", {} Krylov iterations", s.krylov_iterations)
+        } else {
+            String::new()
+        },
         s.assembly_seconds,
         s.factor_seconds,
         s.solve_seconds,
@@ -253,7 +259,7 @@ pub fn run(
     ));
     if let Some(why) = &pb.linear_fallback {
         report.line(format!(
-            "  LDLᵀ of the symmetric tangent failed ({why}); the run went on with LU of the consistent tangent"
+            "  the linear solver failed ({why}); the run went on with LU of the consistent tangent"
         ));
     }
     if let Some(e) = &run.failure {

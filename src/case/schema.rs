@@ -314,6 +314,7 @@ pub enum NewtonName {
 pub enum LinearName {
     Lu,
     Ldlt,
+    Petsc,
 }
 pub fn default_nodes() -> usize {
     DEFAULT_NODES
@@ -471,9 +472,13 @@ pub struct SolverInput {
     /// "full" (refactor every iteration) or "modified" (reuse the factorization)
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub newton: Option<NewtonName>,
-    /// "lu" (the consistent tangent) or "ldlt" (a symmetric approximation: quasi-Newton)
+    /// "lu" (the consistent tangent), "ldlt" (a symmetric approximation:
+    /// quasi-Newton) or "petsc" (PETSc's Krylov solver, a `--features petsc` build)
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub linear: Option<LinearName>,
+    /// PETSc options for `linear = "petsc"`, e.g. "-fieldsplit_u_pc_type hypre"
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub petsc_options: Option<String>,
     /// exact degree of the tetrahedron quadrature: 5 (default, 14 points) or 7 (125 points)
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub quadrature_degree: Option<usize>,

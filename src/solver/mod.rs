@@ -4,6 +4,8 @@ pub mod bdf2;
 pub mod esdirk;
 pub mod linear;
 pub mod newton;
+#[cfg(feature = "petsc")]
+pub mod petsc;
 pub mod schedule;
 pub mod sparse;
 pub mod tridiagonal;
