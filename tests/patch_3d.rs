@@ -91,7 +91,7 @@ fn solve_and_compare(pb: &mut Problem3d, exact: &[f64]) -> (f64, f64, usize) {
         .iter()
         .enumerate()
         .map(|(i, v)| {
-            if pb.fixed[i].is_some() {
+            if pb.fixed()[i].is_some() {
                 *v
             } else if i < pb.n_u {
                 0.98 * v
@@ -106,7 +106,7 @@ fn solve_and_compare(pb: &mut Problem3d, exact: &[f64]) -> (f64, f64, usize) {
     let (su, sp) = (scale(0..pb.n_u), scale(pb.n_u..pb.n));
     let (mut eu, mut ep, mut free) = (0.0f64, 0.0f64, 0);
     for i in 0..pb.n {
-        if pb.fixed[i].is_none() {
+        if pb.fixed()[i].is_none() {
             free += 1;
             if i < pb.n_u {
                 eu = eu.max((x[i] - exact[i]).abs() / su);
@@ -130,12 +130,8 @@ fn homogeneous_deformation_with_uniform_pressure() {
     let setup = distorted_setup();
     let grad_u = Matrix3::new(-0.02, 0.01, 0.0, 0.005, -0.03, 0.01, 0.002, -0.004, -0.12);
     let mut pb = Problem3d::new(setup).unwrap();
+    // The prescribed unknowns take the exact values (solve_and_compare).
     let exact = exact_fields(&pb, &grad_u, 2.0e4, &Vector3::zeros());
-    for i in 0..pb.n {
-        if pb.fixed[i].is_some() {
-            pb.fixed[i] = Some(exact[i]);
-        }
-    }
     let (eu, ep, free) = solve_and_compare(&mut pb, &exact);
     println!("{free} free unknowns: errors u {eu:.1e}, p {ep:.1e}");
     assert!(free > 100);
@@ -150,7 +146,7 @@ fn uniform_pressure_gradient_under_homogeneous_deformation() {
     let g = Vector3::new(1e6, -2e6, 4e7);
     let probe = Problem3d::new(setup.clone()).unwrap();
     let exact = exact_fields(&probe, &grad_u, 2.0e4, &g);
-    let boundary_p: Vec<bool> = (0..probe.n).map(|i| probe.fixed[i].is_some()).collect();
+    let boundary_p: Vec<bool> = (0..probe.n).map(|i| probe.fixed()[i].is_some()).collect();
     drop(probe);
     // Every u prescribed; p prescribed on the boundary only.
     let mut pb = Problem3d::new_with_constraints(setup, |i, pb| {

@@ -169,7 +169,7 @@ impl GroupObservables {
                 for node in mesh.group_nodes(g) {
                     if let Some(v) = pb.vertex_of[node] {
                         let i = pb.n_u + v;
-                        if pb.fixed[i].is_some() && !claimed[i] {
+                        if pb.fixed()[i].is_some() && !claimed[i] {
                             claimed[i] = true;
                             rows.push(i);
                         }

@@ -49,7 +49,7 @@ impl Probes {
             }
             for node in mesh.group_nodes(top) {
                 if let Some(v) = pb.vertex_of[node] {
-                    if pb.fixed[pb.n_u + v].is_some() {
+                    if pb.fixed()[pb.n_u + v].is_some() {
                         top_p.push(pb.n_u + v);
                     }
                 }

@@ -164,8 +164,6 @@ pub struct Problem3d {
     pub vertex_nodes: Vec<usize>,
     pub n_u: usize,
     pub n: usize,
-    /// prescribed value of each global unknown
-    pub fixed: Vec<Option<f64>>,
     /// free index of each global unknown (usize::MAX if prescribed);
     /// the unknowns of a force-driven platen share one
     free: Vec<usize>,
@@ -300,7 +298,7 @@ impl Problem3d {
         constraints: crate::bc::Constraints,
         mut operators: crate::bc::Operators,
     ) -> Result<Self> {
-        let fixed = constraints.fixed.clone();
+        let fixed = &constraints.fixed;
         let links = &constraints.links;
         let mesh = &setup.mesh;
         let nn = mesh.nodes.len();
@@ -415,7 +413,6 @@ impl Problem3d {
             vertex_nodes,
             n_u,
             n,
-            fixed,
             free,
             n_free,
             free_first,
@@ -706,6 +703,12 @@ impl Problem3d {
             })
             .reduce_with(|a, b| if b.j < a.j { b } else { a })
             .expect("a mesh has elements")
+    }
+
+    /// The prescribed value of each global unknown (before its curve), if
+    /// it is prescribed.
+    pub fn fixed(&self) -> &[Option<f64>] {
+        &self.constraints.fixed
     }
 
     /// Set prescribed unknowns to their values at time `t`.

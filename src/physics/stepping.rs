@@ -121,7 +121,7 @@ fn weighted_error(pb: &Problem3d, e: &[f64], x: &[f64], rtol: f64, atol: f64) ->
     let (wu, wp) = error_weights(pb, x, rtol, atol);
     let (mut eu, mut ep) = (0.0f64, 0.0f64);
     for i in 0..pb.n {
-        if pb.fixed[i].is_some() {
+        if pb.fixed()[i].is_some() {
             continue;
         }
         if i < pb.n_u {
