@@ -8,6 +8,7 @@ pub mod newton;
 pub mod petsc;
 pub mod schedule;
 pub mod sparse;
+pub mod stepper;
 pub mod tridiagonal;
 
 pub use esdirk::{integrate, Options, Stats, StepFailure, StepView, StiffProblem};
