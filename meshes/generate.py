@@ -1,8 +1,15 @@
-"""Regenerate the committed .msh files from the .geo sources.
+"""Regenerate the committed .msh files from the .geo sources, and make the
+larger meshes of the scaling benchmarks (issue 10) on demand.
 
     python -m venv .venv && .venv/bin/pip install gmsh
-    .venv/bin/python meshes/generate.py                      # all of them
+    .venv/bin/python meshes/generate.py                      # all committed ones
     .venv/bin/python meshes/generate.py indentation_fine.msh # only these
+    .venv/bin/python meshes/generate.py cylinder_100k.msh    # a scaling mesh
+
+The scaling meshes (`SCALING`) are graded cylinders of the paper's sample
+sized for about 30k, 100k, 300k and 10⁶ unknowns (P2 u, P1 p). They are
+written only when named, and not committed (.gitignore): the largest is
+some 200 MB.
 
 Each entry: (source, output, parameters, binary?). The parameters are
 prepended to a copy of the .geo (each .geo gives defaults with
@@ -49,15 +56,27 @@ MESHES = [
     ("indentation.geo", "indentation_fine.msh", {"s": 0.5}, True),
 ]
 
+# The scaling benchmarks' graded cylinders (issue 10): the unknowns grow
+# with n·(Rc/h)²; the 30k one is the issue's 29,108-unknown mesh. The layers
+# are graded toward the drained top as the default mesh's, less gently as
+# they get thinner.
+SCALING = [
+    ("cylinder.geo", "cylinder_30k.msh", {"h": 0.8e-3, "n": 24, "q": 1.08}, True),
+    ("cylinder.geo", "cylinder_100k.msh", {"h": 0.5e-3, "n": 32, "q": 1.06}, True),
+    ("cylinder.geo", "cylinder_300k.msh", {"h": 0.33e-3, "n": 42, "q": 1.05}, True),
+    ("cylinder.geo", "cylinder_1m.msh", {"h": 0.21e-3, "n": 56, "q": 1.04}, True),
+]
+
 
 def main(only=()):
-    unknown = set(only) - {out for _, out, _, _ in MESHES}
+    scaling = {out for _, out, _, _ in SCALING}
+    unknown = set(only) - {out for _, out, _, _ in MESHES} - scaling
     if unknown:
         raise SystemExit(f"generate.py: no mesh named {', '.join(sorted(unknown))}")
     gmsh.initialize()
     gmsh.option.setNumber("General.Terminal", 0)
-    for geo, out, params, binary in MESHES:
-        if only and out not in only:
+    for geo, out, params, binary in MESHES + SCALING:
+        if (only and out not in only) or (not only and out in scaling):
             continue
         gmsh.clear()
         header = "".join(f"{k} = {v!r};\n" for k, v in params.items())

@@ -1,7 +1,9 @@
 //! The PETSc Krylov solver (`solver.linear = "petsc"`, cargo feature
 //! `petsc`) gives the answer of faer's LU: both take the consistent
-//! tangent, and each linear solve is accepted only at a true relative
-//! residual below 1e-6, so Newton stops at the same 1e-10 residual.
+//! tangent, each linear solve is accepted only at a true relative
+//! residual below its tolerance (Newton's forcing term, or 1e-6 with
+//! `-eisenstat_walker 0`), and Newton stops at the same 1e-10 residual and
+//! correction test.
 //! Without the feature, "petsc" is a case error that says how to rebuild.
 
 mod common;
@@ -32,22 +34,45 @@ fn petsc_and_lu_give_the_same_solution() {
     };
     let (lu, lu_stats, _) = run("lu", None);
     let (petsc, stats, fallback) = run("petsc", None);
-    println!("LU {lu:?} {lu_stats:?}\nPETSc {petsc:?} {stats:?}");
+    let (fixed, fixed_stats, fixed_fallback) = run("petsc", Some("-eisenstat_walker 0"));
+    println!(
+        "LU {lu:?} {lu_stats:?}\nPETSc {petsc:?} {stats:?}\nfixed rtol {fixed:?} {fixed_stats:?}"
+    );
     // The Krylov solver did the work: no fallback to LU, and iterations counted.
     assert!(fallback.is_none(), "fell back to LU: {fallback:?}");
-    assert!(stats.krylov_iterations > 0);
-    // Measured: the same 41 steps and 145 Newton iterations (3,863 FGMRES
-    // iterations), values within 3e-13 relative. 1e-5 leaves room for a step sequence that
-    // differs by a rejection; a wrong solve (a lost block, a bad scaling)
-    // is off by far more, or fails the residual check and falls back.
-    let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
-    assert!(rel(petsc.0, lu.0) < 1e-5, "u_top {} vs {}", petsc.0, lu.0);
-    assert!(rel(petsc.1, lu.1) < 1e-5, "outflow {} vs {}", petsc.1, lu.1);
     assert!(
-        rel(petsc.2, lu.2) < 1e-5,
-        "p_bottom {} vs {}",
-        petsc.2,
-        lu.2
+        fixed_fallback.is_none(),
+        "fell back to LU: {fixed_fallback:?}"
+    );
+    assert!(stats.krylov_iterations > 0);
+    let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+    for (name, v) in [("Eisenstat–Walker", petsc), ("fixed rtol 1e-8", fixed)] {
+        // Measured at 10 s: the same 41 steps as LU; with the fixed rtol
+        // 1e-8 the values within 1e-13 relative, with the forcing term
+        // within 2e-8 (Newton stops on its 1e-10 residual and a correction
+        // below 0.1 error weights, rtol = 1e-5, whichever solver gave the
+        // corrections). 1e-5 leaves room for a step
+        // sequence that differs by a rejection; a wrong solve (a lost
+        // block, a bad scaling) is off by far more, or fails the residual
+        // check and falls back.
+        assert!(rel(v.0, lu.0) < 1e-5, "{name}: u_top {} vs {}", v.0, lu.0);
+        assert!(rel(v.1, lu.1) < 1e-5, "{name}: outflow {} vs {}", v.1, lu.1);
+        assert!(
+            rel(v.2, lu.2) < 1e-5,
+            "{name}: p_bottom {} vs {}",
+            v.2,
+            lu.2
+        );
+    }
+    // The forcing term is what makes the iterative path pay: measured
+    // 1,140 FGMRES iterations against 2,742 at the fixed 1e-8 (0.42×, for
+    // 151 Newton iterations against 145). 0.6× at most leaves room for a
+    // step sequence that differs by a rejection.
+    assert!(
+        5 * stats.krylov_iterations < 3 * fixed_stats.krylov_iterations,
+        "FGMRES iterations: {} with the forcing term, {} without",
+        stats.krylov_iterations,
+        fixed_stats.krylov_iterations
     );
 }
 

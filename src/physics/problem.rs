@@ -636,6 +636,7 @@ impl Problem3d {
             },
             modified,
             correction_limit: NEWTON_CORRECTION,
+            forcing: Default::default(),
         };
         // The p-block of the tangent scales with Δt_eff: a factorization from
         // a step of very different size is too poor to keep (the contraction
@@ -741,6 +742,14 @@ impl crate::solver::newton::NewtonSystem for ImplicitStep<'_> {
 
     fn norms(&self, r: &[f64]) -> (f64, f64) {
         self.pb.residual_norms(r)
+    }
+
+    fn inexact(&self) -> bool {
+        self.pb.linear.inexact()
+    }
+
+    fn set_forcing(&mut self, eta: f64) {
+        self.pb.linear.set_forcing(eta);
     }
 
     fn factor(&mut self) -> std::result::Result<(), String> {

@@ -19,6 +19,14 @@ pub trait LinearSolver: Send + Sync {
     fn solve(&mut self, a: &SparseMatrix, b: &[f64]) -> Result<Vec<f64>>;
     /// The tangent this solver must be given.
     fn kind(&self) -> LinearKind;
+    /// Whether the solves are iterative and stop at the relative residual
+    /// of [`LinearSolver::set_forcing`] (Newton's forcing term); direct
+    /// solvers are exact and ignore it.
+    fn inexact(&self) -> bool {
+        false
+    }
+    /// The relative residual (in the solver's norm) the next solves may leave.
+    fn set_forcing(&mut self, _eta: f64) {}
     /// Counters and timings so far.
     fn stats(&self) -> &LinearStats;
     fn stats_mut(&mut self) -> &mut LinearStats;

@@ -22,6 +22,129 @@ pub struct NewtonControls {
     /// the last correction must be below this many error weights (when the
     /// system has weights)
     pub correction_limit: f64,
+    /// how accurately an iterative linear solver solves (ignored by
+    /// direct solvers)
+    pub forcing: Forcing,
+}
+
+/// The forcing term of inexact Newton: the relative linear residual each
+/// iteration's solve may leave.
+///
+/// DESIGN: Eisenstat & Walker's choice 2 (SIAM J. Sci. Comput. 17, 1996),
+/// η_k = γ (‖F_k‖/‖F_{k−1}‖)^α with γ = 0.9, α = 2, kept from falling
+/// faster than γ η_{k−1}^α while that is above 0.1, within [min, max];
+/// and, after Kelley (Iterative Methods for Linear and Nonlinear
+/// Equations, 1995, §6.3), never below `floor · tol / ‖F_k‖`: a solve more
+/// accurate than the Newton tolerance needs is oversolving. A fixed,
+/// tight tolerance made every Krylov solve reach 1e-8 while the step's
+/// nonlinear residual needed a few orders in all (issue 10).
+#[derive(Clone, Copy, Debug)]
+pub struct Forcing {
+    /// the first iteration's term (no ratio yet)
+    pub initial: f64,
+    pub min: f64,
+    pub max: f64,
+    /// the fraction of `tol / ‖F_k‖` the term may not go below (Newton's
+    /// max-norm and the Krylov solver's 2-norm differ: a full 1 would
+    /// undersolve)
+    pub floor: f64,
+}
+
+impl Default for Forcing {
+    fn default() -> Self {
+        // Measured on the default mesh (11.8k unknowns, Tek, the first
+        // 10 s; README, "Iterative solver (PETSc)"): η_max = 0.1 let
+        // Newton stall just above its tolerance (the Krylov solver's 2-norm
+        // fell 10×, Newton's max-norm did not, and every iteration
+        // refactored), 1e-2 did not; a first term of 1e-2 took 15% more
+        // Newton iterations than 1e-3.
+        Forcing {
+            initial: 1e-3,
+            min: 1e-8,
+            max: 1e-2,
+            floor: 0.01,
+        }
+    }
+}
+
+impl Forcing {
+    const GAMMA: f64 = 0.9;
+    const ALPHA: f64 = 2.0;
+
+    /// The term for an iteration at merit `merit` after one with
+    /// `(eta, merit)` (`None` for the first), with Newton tolerance `tol`;
+    /// `correction` is the last correction in error weights (infinite
+    /// before the first) and `limit` the one convergence needs.
+    pub fn term(
+        &self,
+        merit: f64,
+        last: Option<(f64, f64)>,
+        tol: f64,
+        correction: f64,
+        limit: f64,
+    ) -> f64 {
+        // The next correction is about η times this one (or less: the
+        // tangent's own error adds to η): it is to pass the correction test,
+        // which can fail long after the residual passed (the p of a residual
+        // at tolerance can be far off, see `physics::problem::Problem3d::newton`).
+        let for_correction = if correction.is_finite() && correction > 0.0 {
+            0.5 * limit / correction
+        } else {
+            f64::INFINITY
+        };
+        if merit <= tol {
+            // Only the correction test is left: the residual needs nothing.
+            let eta = if for_correction.is_finite() {
+                for_correction
+            } else {
+                self.initial
+            };
+            return eta.clamp(self.min, self.max);
+        }
+        let mut eta = match last {
+            None => self.initial,
+            Some((eta_prev, merit_prev)) => {
+                let eta = Self::GAMMA * (merit / merit_prev).powf(Self::ALPHA);
+                let safeguard = Self::GAMMA * eta_prev.powf(Self::ALPHA);
+                if safeguard > 0.1 {
+                    eta.max(safeguard)
+                } else {
+                    eta
+                }
+            }
+        };
+        eta = eta.max(self.floor * tol / merit).min(for_correction);
+        eta.clamp(self.min, self.max)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_forcing_term_follows_the_residual_and_the_correction_test() {
+        let f = Forcing::default();
+        let (tol, limit) = (1e-10, 0.1);
+        // The first iteration: the initial term.
+        assert_eq!(f.term(1e-5, None, tol, f64::INFINITY, limit), f.initial);
+        // A fast contraction (1e-5 → 1e-8) asks for an accurate solve
+        // (0.9·(1e-3)² = 9e-7), but not beyond what the tolerance needs:
+        // floor · tol / merit = 0.01 · 1e-10 / 1e-8 = 1e-4.
+        let eta = f.term(1e-8, Some((1e-3, 1e-5)), tol, 1.0, limit);
+        assert!((eta - 1e-4).abs() < 1e-12 * eta.max(1.0), "{eta}");
+        // A slow contraction: the term stays at its largest.
+        assert_eq!(f.term(5e-6, Some((1e-3, 1e-5)), tol, 1.0, limit), f.max);
+        // The residual passed, the correction (20 weights) did not: the
+        // next correction is to be half the limit, η = 0.5 · 0.1 / 20.
+        let eta = f.term(1e-12, Some((1e-4, 1e-9)), tol, 20.0, limit);
+        assert!((eta - 2.5e-3).abs() < 1e-15, "{eta}");
+        // … and a huge correction is capped at the smallest term.
+        assert_eq!(f.term(1e-12, Some((1e-4, 1e-9)), tol, 1e12, limit), f.min);
+        // A residual far above tolerance with a large correction: the
+        // correction's need wins over EW's loose term.
+        assert_eq!(f.term(1e-3, Some((1e-2, 1.1e-3)), tol, 50.0, limit), 1e-3);
+    }
 }
 
 /// What Newton needs of a system.
@@ -32,6 +155,13 @@ pub trait NewtonSystem {
     fn assemble(&mut self, x: &[f64], tangent: bool) -> Result<Vec<f64>, Self::Error>;
     /// Normalised max-norms of the residual's two fields (u, p).
     fn norms(&self, r: &[f64]) -> (f64, f64);
+    /// Whether the linear solves are inexact (iterative): then Newton sets
+    /// their forcing term before each.
+    fn inexact(&self) -> bool {
+        false
+    }
+    /// The relative residual the next linear solve may leave.
+    fn set_forcing(&mut self, _eta: f64) {}
     /// Factor (or precondition) the last assembled tangent.
     fn factor(&mut self) -> Result<(), String>;
     /// The correction for residual `r` with the kept factorization.
@@ -87,6 +217,8 @@ pub fn solve<S: NewtonSystem>(
         0.0
     };
     log.clear();
+    // (η, merit) of the last inexact solve
+    let mut last_forcing: Option<(f64, f64)> = None;
     for it in 0..=c.max_iterations {
         let (nu, np) = sys.norms(&r);
         log.push((nu, np));
@@ -108,6 +240,14 @@ pub fn solve<S: NewtonSystem>(
                 continue;
             }
         }
+        let merit = nu.max(np);
+        if sys.inexact() {
+            let eta = c
+                .forcing
+                .term(merit, last_forcing, c.tol, correction, c.correction_limit);
+            sys.set_forcing(eta);
+            last_forcing = Some((eta, merit));
+        }
         let dx = match sys.solve(&r) {
             Ok(dx) => dx,
             Err(e) => {
@@ -118,7 +258,6 @@ pub fn solve<S: NewtonSystem>(
             }
         };
         // Backtracking line search on the normalised residual.
-        let merit = nu.max(np);
         let mut alpha = 1.0;
         let base = x.to_vec();
         let mut accepted = None;
@@ -147,8 +286,10 @@ pub fn solve<S: NewtonSystem>(
         }
         r = rn;
         if c.modified {
-            // A slow contraction means the kept tangent is stale.
-            need_tangent = new_merit > 0.5 * merit;
+            // A slow contraction means the kept tangent is stale; not so
+            // of a residual already at tolerance, which is round-off
+            // (iterations then go on for the correction test alone).
+            need_tangent = new_merit > 0.5 * merit && merit > c.tol;
             if need_tangent {
                 r = sys.assemble(x, true)?;
             }

@@ -73,6 +73,10 @@ use wrap::{petsc, Guard, IndexSet, Krylov, Matrix, NullSpace, Vector};
 /// strongly in one direction only) 38, at 0.40 s per solve with P_max 4;
 /// GAMG did not converge in 500. Upper factorization beat full and lower
 /// per second. The restart of 100 bounds FGMRES's memory (2 × 100 vectors).
+/// One forward Gauss–Seidel sweep down and one backward up, instead of
+/// hypre's symmetric sweep both ways (the V-cycle stays symmetric), cut the
+/// solve time 20–25% for 4–7% more iterations (the default mesh's first
+/// 10 s and the 29k mesh's first 0.05 s, with Newton's forcing term).
 pub const DEFAULT_OPTIONS: &str = "-ksp_type fgmres -ksp_rtol 1e-8 -ksp_max_it 500 \
      -ksp_gmres_restart 100 \
      -pc_fieldsplit_type schur -pc_fieldsplit_schur_fact_type upper \
@@ -81,6 +85,8 @@ pub const DEFAULT_OPTIONS: &str = "-ksp_type fgmres -ksp_rtol 1e-8 -ksp_max_it 5
      -fieldsplit_u_pc_hypre_boomeramg_interp_type ext+i \
      -fieldsplit_u_pc_hypre_boomeramg_strong_threshold 0.8 \
      -fieldsplit_u_pc_hypre_boomeramg_P_max 4 \
+     -fieldsplit_u_pc_hypre_boomeramg_relax_type_down SOR/Jacobi \
+     -fieldsplit_u_pc_hypre_boomeramg_relax_type_up backward-SOR/Jacobi \
      -fieldsplit_p_ksp_type preonly -fieldsplit_p_pc_type hypre";
 
 /// Largest true relative residual (scaled norm) a solve may return: faer's
@@ -325,6 +331,11 @@ pub struct PetscKrylov {
     /// `-schur_mass`: the weight of the pressure mass matrix in the Schur
     /// complement's preconditioner (0: PETSc's selfp alone)
     schur_mass: f64,
+    /// `-eisenstat_walker` (default 1): whether Newton's forcing term sets
+    /// the relative tolerance of each solve (0: `-ksp_rtol` throughout)
+    forcing: bool,
+    /// the forcing term of the next solve
+    eta: Option<f64>,
     stats: LinearStats,
 }
 
@@ -350,6 +361,8 @@ impl PetscKrylov {
             objects: None,
             scale: (1.0, 1.0),
             schur_mass: 1.0,
+            forcing: false,
+            eta: None,
             stats: LinearStats::default(),
         })
     }
@@ -383,6 +396,8 @@ impl PetscKrylov {
         // that type only (a silent no-op before it).
         petsc!(PCFieldSplitSetType(pc, ffi::PC_COMPOSITE_SCHUR))?;
         self.schur_mass = wrap::option_real(g, &self.prefix, "-schur_mass")?.unwrap_or(1.0);
+        self.forcing =
+            wrap::option_real(g, &self.prefix, "-eisenstat_walker")?.unwrap_or(1.0) != 0.0;
         let schur = if self.schur_mass > 0.0 {
             let v = map.schur_mass(self.scale.1, self.schur_mass);
             let m = Matrix::seq_aij(g, map.n - map.n_u, &map.p_ptr, &map.p_col, &v)?;
@@ -532,6 +547,19 @@ impl LinearSolver for PetscKrylov {
             n,
         )?;
         o.x.with_values(&g, |v| v.fill(0.0), n)?;
+        // Newton's forcing term, when it sets one, is this solve's rtol.
+        let eta = if self.forcing { self.eta } else { None };
+        if let Some(eta) = eta {
+            let (mut rtol, mut abstol, mut dtol, mut maxits) = (0.0, 0.0, 0.0, 0);
+            petsc!(KSPGetTolerances(
+                o.ksp.0,
+                &mut rtol,
+                &mut abstol,
+                &mut dtol,
+                &mut maxits
+            ))?;
+            petsc!(KSPSetTolerances(o.ksp.0, eta, abstol, dtol, maxits))?;
+        }
         let t0 = std::time::Instant::now();
         petsc!(KSPSolve(o.ksp.0, o.b.0, o.x.0))?;
         if std::env::var_os("BIPHASIC_PETSC_TRACE").is_some() {
@@ -567,7 +595,10 @@ impl LinearSolver for PetscKrylov {
             0.0
         };
         self.stats.solve_seconds += clock.elapsed().as_secs_f64();
-        if reason <= 0 || !(rel < ACCEPT) {
+        // An inexact solve may leave its forcing term (and round-off in
+        // the true residual against FGMRES's estimate: 2×).
+        let accept = eta.map_or(ACCEPT, |eta| ACCEPT.max(2.0 * eta));
+        if reason <= 0 || !(rel < accept) {
             return Err(Error::LinearSolve(format!(
                 "PETSc KSP: {} after {its} iterations, true relative residual {rel:.2e}",
                 reason_name(reason)
@@ -578,6 +609,12 @@ impl LinearSolver for PetscKrylov {
 
     fn kind(&self) -> LinearKind {
         LinearKind::Petsc
+    }
+    fn inexact(&self) -> bool {
+        self.forcing
+    }
+    fn set_forcing(&mut self, eta: f64) {
+        self.eta = Some(eta);
     }
     fn stats(&self) -> &LinearStats {
         &self.stats
