@@ -9,7 +9,11 @@ fn main() {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
     let cli = biphasic::cli::Cli::parse();
-    if let Err(e) = biphasic::cli::run(cli) {
+    let result = match rayon::ThreadPoolBuilder::new().build() {
+        Ok(pool) => pool.install(|| biphasic::cli::run(cli)),
+        Err(_) => biphasic::cli::run(cli),
+    };
+    if let Err(e) = result {
         eprintln!("error: {e}");
         std::process::exit(e.exit_code());
     }

@@ -428,14 +428,6 @@ impl PetscKrylov {
             schur,
         })
     }
-
-    fn scaled_norm(&self, v: &[f64], is_p: &[bool]) -> f64 {
-        v.iter()
-            .zip(is_p)
-            .map(|(x, &p)| (x * if p { self.scale.1 } else { self.scale.0 }).powi(2))
-            .sum::<f64>()
-            .sqrt()
-    }
 }
 
 /// PETSc's name of a `KSPConvergedReason`.
@@ -526,7 +518,7 @@ impl LinearSolver for PetscKrylov {
         Ok(())
     }
 
-    fn solve(&mut self, a: &SparseMatrix, b: &[f64]) -> Result<Vec<f64>> {
+    fn solve(&mut self, _a: &SparseMatrix, b: &[f64]) -> Result<Vec<f64>> {
         let clock = std::time::Instant::now();
         let g = wrap::lock()?;
         let (map, o) = match (self.map.as_ref(), self.objects.as_mut()) {
@@ -536,16 +528,12 @@ impl LinearSolver for PetscKrylov {
         let (su, sp) = self.scale;
         let sf = |p: bool| if p { sp } else { su };
         let n = map.n;
-        o.b.with_values(
-            &g,
-            |v| {
-                v.fill(0.0);
-                for (f, &r) in map.row_of.iter().enumerate() {
-                    v[r] = b[f] * sf(map.is_p[f]);
-                }
-            },
-            n,
-        )?;
+        // The right-hand side in PETSc's rows and scaling (decoupled rows 0).
+        let mut b_scaled = vec![0.0; n];
+        for (f, &r) in map.row_of.iter().enumerate() {
+            b_scaled[r] = b[f] * sf(map.is_p[f]);
+        }
+        o.b.with_values(&g, |v| v.copy_from_slice(&b_scaled), n)?;
         o.x.with_values(&g, |v| v.fill(0.0), n)?;
         // Newton's forcing term, when it sets one, is this solve's rtol.
         let eta = if self.forcing { self.eta } else { None };
@@ -562,38 +550,43 @@ impl LinearSolver for PetscKrylov {
         }
         let t0 = std::time::Instant::now();
         petsc!(KSPSolve(o.ksp.0, o.b.0, o.x.0))?;
-        if std::env::var_os("BIPHASIC_PETSC_TRACE").is_some() {
-            eprintln!("KSPSolve {:.3} s", t0.elapsed().as_secs_f64());
-        }
         let mut reason = 0;
         petsc!(KSPGetConvergedReason(o.ksp.0, &mut reason))?;
         let mut its = 0;
         petsc!(KSPGetIterationNumber(o.ksp.0, &mut its))?;
-        let x: Vec<f64> = o.x.with_values(
-            &g,
-            |v| {
-                map.row_of
-                    .iter()
-                    .enumerate()
-                    .map(|(f, &r)| v[r] * sf(map.is_p[f]))
-                    .collect()
-            },
-            n,
-        )?;
+        if std::env::var_os("BIPHASIC_PETSC_TRACE").is_some() {
+            eprintln!(
+                "KSPSolve {:.3} s, {its} iterations, rtol {:.1e}",
+                t0.elapsed().as_secs_f64(),
+                eta.unwrap_or(f64::NAN)
+            );
+        }
+        let x_scaled = o.x.with_values(&g, |v| v.to_vec(), n)?;
         drop(g);
+        let x: Vec<f64> = map
+            .row_of
+            .iter()
+            .enumerate()
+            .map(|(f, &r)| x_scaled[r] * sf(map.is_p[f]))
+            .collect();
         self.stats.solves += 1;
         self.stats.krylov_iterations += its.max(0) as usize;
-        let map = self.map.as_ref().expect("checked");
-        // The true residual, in the scaled norm the KSP worked in.
-        let mut r = vec![0.0; b.len()];
-        a.mul(&x, &mut r);
-        r.iter_mut().zip(b).for_each(|(r, b)| *r = b - *r);
-        let bn = self.scaled_norm(b, &map.is_p);
-        let rel = if bn > 0.0 {
-            self.scaled_norm(&r, &map.is_p) / bn
-        } else {
-            0.0
-        };
+        // The true residual of the operator PETSc solved with (the tangent
+        // of the last `factor`), in its scaled 2-norm, the KSP's own. Not
+        // `a`: Newton may have assembled a newer tangent and kept the
+        // factorization (a step that converged right after it decided to
+        // refactor), and against that the kept operator's exact solution
+        // left 4.7e-2 (the 29k mesh, Darcy), which looked like a failed solve.
+        let mut r2 = 0.0;
+        for (row, &bi) in b_scaled.iter().enumerate() {
+            let (lo, hi) = (map.ptr[row] as usize, map.ptr[row + 1] as usize);
+            let ax: f64 = (lo..hi)
+                .map(|k| map.val[k] * x_scaled[map.col[k] as usize])
+                .sum();
+            r2 += (bi - ax).powi(2);
+        }
+        let bn = b_scaled.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let rel = if bn > 0.0 { r2.sqrt() / bn } else { 0.0 };
         self.stats.solve_seconds += clock.elapsed().as_secs_f64();
         // An inexact solve may leave its forcing term (and round-off in
         // the true residual against FGMRES's estimate: 2×).
