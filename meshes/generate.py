@@ -64,7 +64,7 @@ SCALING = [
     ("cylinder.geo", "cylinder_30k.msh", {"h": 0.8e-3, "n": 24, "q": 1.08}, True),
     ("cylinder.geo", "cylinder_100k.msh", {"h": 0.5e-3, "n": 32, "q": 1.06}, True),
     ("cylinder.geo", "cylinder_300k.msh", {"h": 0.33e-3, "n": 42, "q": 1.05}, True),
-    ("cylinder.geo", "cylinder_1m.msh", {"h": 0.21e-3, "n": 56, "q": 1.04}, True),
+    ("cylinder.geo", "cylinder_1m.msh", {"h": 0.19e-3, "n": 58, "q": 1.04}, True),
 ]
 
 

@@ -1,15 +1,13 @@
 //! The `biphasic` command line: parse, dispatch, report.
 
 use crate::app::bench::{bench, bench_3d};
-use crate::app::run::{run_case, setup_of};
+use crate::app::run::run_case;
 use crate::app::sweep::sweep;
 use crate::case;
 use crate::error::Result;
-use crate::material::NamedBeta;
 use crate::report::{Reporter, Verbosity};
 use clap::{Parser, Subcommand};
-use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -146,111 +144,13 @@ pub fn run(cli: Cli) -> Result<()> {
             &overrides(&set)?,
             &mut report,
         ),
-        Command::Check { case, set } => check(&case, &overrides(&set)?),
-        Command::MeshInfo { mesh } => mesh_info(&mesh),
+        Command::Check { case, set } => crate::app::check::command(&case, &overrides(&set)?),
+        Command::MeshInfo { mesh } => crate::app::info::mesh_info(&mesh),
         Command::Bench3d { mesh, set } => bench_3d(mesh.as_deref(), &overrides(&set)?),
         Command::Laws => {
-            print!("{}", laws_table());
+            print!("{}", crate::app::info::laws_table());
             Ok(())
         }
         Command::Bench { case, repeat, set } => bench(&case, repeat.max(1), &overrides(&set)?),
     }
-}
-
-fn check(path: &Path, set: &[(String, String)]) -> Result<()> {
-    use crate::app::check;
-    let loaded = case::load(path, set)?;
-    let flow = check::flow_name(&loaded.case);
-    let (model, lines, warnings) = if loaded.case.model.kind == case::ModelKind::ThreeD {
-        let s = loaded.case.setup_3d(path)?;
-        let lines = check::describe_3d(&loaded, &s);
-        (
-            format!("3D {flow} case"),
-            lines,
-            check::case_warnings_3d(&s),
-        )
-    } else {
-        let s = setup_of(&loaded)?;
-        let lines = check::describe_1d(&loaded, &s);
-        (
-            format!("1D confined compression, {flow}"),
-            lines,
-            check::case_warnings_1d(&s),
-        )
-    };
-    check::print(
-        &format!("{}: valid, {model}", path.display()),
-        &lines,
-        &warnings,
-    );
-    Ok(())
-}
-
-pub fn laws_table() -> String {
-    let mut s = String::from("beta = c0 * kappa^c1 * phi_f^c2 * tau^c3   [1/m],  kappa = mu_f * k_eq [m^2]   (Table 1; c3 = 0)\n\n");
-    let _ = writeln!(
-        s,
-        "{:<16} {:<18} {:>12} {:>8} {:>8}",
-        "name", "law", "c0", "c1", "c2"
-    );
-    for l in NamedBeta::ALL {
-        let (c0, c1, c2) = l.coefficients();
-        let _ = writeln!(
-            s,
-            "{:<16} {:<18} {:>12.5e} {:>8.4} {:>8.4}",
-            l.name(),
-            l.authors(),
-            c0,
-            c1,
-            c2
-        );
-    }
-    s.push_str("\nAlso: forchheimer.beta = { c0, c1, c2, c3, tau } (custom) or a number (constant beta, 1/m);\nmodel.flow = \"darcy\" for f = 1.\n");
-    s
-}
-
-fn mesh_info(path: &Path) -> Result<()> {
-    let m = crate::mesh::read(path)?;
-    let q = crate::mesh::Quality::of(&m);
-    let (lo, hi) = m.bounding_box();
-    println!(
-        "{}: {} nodes, {} tetrahedra (10-node{}), {} boundary triangles",
-        path.display(),
-        m.nodes.len(),
-        m.tets.len(),
-        if m.upgraded {
-            ", upgraded from 4-node"
-        } else {
-            ""
-        },
-        m.faces.len()
-    );
-    for (i, g) in m.groups.iter().enumerate() {
-        let (count, what) = match g.dim {
-            3 => (
-                m.tet_group.iter().filter(|&&x| x == i).count(),
-                "tetrahedra",
-            ),
-            2 => (m.faces.iter().filter(|f| f.group == i).count(), "triangles"),
-            _ => (m.group_nodes(i).len(), "nodes"),
-        };
-        println!(
-            "  group {:<12} dim {} tag {:>3}: {count} {what}",
-            g.name, g.dim, g.tag
-        );
-    }
-    println!(
-        "bounding box     [{:.4e}, {:.4e}] × [{:.4e}, {:.4e}] × [{:.4e}, {:.4e}] m",
-        lo.x, hi.x, lo.y, hi.y, lo.z, hi.z
-    );
-    println!("volume           {:.6e} m³", q.total_volume);
-    println!(
-        "element volume   min {:.3e}, max {:.3e} m³",
-        q.min_volume, q.max_volume
-    );
-    println!(
-        "quality          worst edge ratio {:.2}, worst shape measure {:.3} (1 = regular)",
-        q.worst_edge_ratio, q.worst_shape
-    );
-    Ok(())
 }

@@ -3,13 +3,16 @@
 //! mean a unit mistake.
 
 use super::units::{mm2, seconds, si, sig4};
+use crate::case;
 use crate::case::{Case, Flow, LoadedCase};
 use crate::confined1d::{self, Setup};
+use crate::error::Result;
 use crate::load::{LoadCurve, TopLoad, G0};
 use crate::material::{BetaLaw, FlowLaw, K0Profile, Mixture, NamedBeta};
 use crate::physics::problem::{Boundary, Magnitude, NewtonKind, PlatenControl};
 use crate::physics::Setup3d;
 use crate::solver::sparse::LinearKind;
+use std::path::Path;
 
 /// Labelled lines, printed as two columns.
 pub type Lines = Vec<(&'static str, String)>;
@@ -521,4 +524,34 @@ pub fn flow_name(case: &Case) -> &'static str {
         Flow::Darcy => "Darcy",
         Flow::Forchheimer => "Darcy–Forchheimer",
     }
+}
+
+/// `biphasic check`: validate a case and print its resolved parameters.
+pub fn command(path: &Path, set: &[(String, String)]) -> Result<()> {
+    use crate::app::check;
+    let loaded = case::load(path, set)?;
+    let flow = check::flow_name(&loaded.case);
+    let (model, lines, warnings) = if loaded.case.model.kind == case::ModelKind::ThreeD {
+        let s = loaded.case.setup_3d(path)?;
+        let lines = check::describe_3d(&loaded, &s);
+        (
+            format!("3D {flow} case"),
+            lines,
+            check::case_warnings_3d(&s),
+        )
+    } else {
+        let s = crate::app::run::setup_of(&loaded)?;
+        let lines = check::describe_1d(&loaded, &s);
+        (
+            format!("1D confined compression, {flow}"),
+            lines,
+            check::case_warnings_1d(&s),
+        )
+    };
+    check::print(
+        &format!("{}: valid, {model}", path.display()),
+        &lines,
+        &warnings,
+    );
+    Ok(())
 }

@@ -7,7 +7,9 @@
 //! solve with its tangent, what a correction weighs against the time
 //! integrator's error weights, and which failures at a trial point a
 //! shorter step may avoid (a compacted quadrature point). `physics::problem`
-//! implements it for one implicit step of the 3D problem.
+//! implements it for one implicit step of the 3D problem. With an
+//! iterative linear solver the iteration is inexact: each solve's relative
+//! tolerance is set by [`Forcing`].
 
 /// Newton's controls.
 #[derive(Clone, Copy, Debug)]
