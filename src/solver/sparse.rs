@@ -21,6 +21,9 @@ use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use faer::{Conj, Par, Side};
 
+/// Free unknowns below which LDLᵀ factors on one thread (see its use).
+const SEQUENTIAL_LDLT_BELOW: usize = 30_000;
+
 /// Which factorization the Newton solver uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -195,7 +198,15 @@ impl ScaledLu {
                     self.cholesky = Some(sym);
                 }
                 let sym = self.cholesky.as_ref().expect("set above");
-                let par = faer::get_global_parallelism();
+                // Measured on 2 cores (README, *Threads*): faer's parallel
+                // numeric LDLᵀ took 1.3–1.6 s against 0.8 s sequential for
+                // 35 factorizations at 8.5k free unknowns, and the same at
+                // 25k (5.9 s against 6.1 s for 12); above that it is kept.
+                let par = if a.n < SEQUENTIAL_LDLT_BELOW {
+                    Par::Seq
+                } else {
+                    faer::get_global_parallelism()
+                };
                 let mut buf = MemBuffer::try_new(
                     sym.factorize_numeric_ldlt_scratch::<f64>(par, Default::default()),
                 )
