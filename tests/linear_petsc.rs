@@ -98,14 +98,7 @@ fn a_failed_krylov_solve_falls_back_to_lu() {
 #[cfg(not(feature = "petsc"))]
 #[test]
 fn petsc_without_the_feature_is_a_case_error() {
-    let path = std::path::Path::new(CYLINDER_CASE);
-    let case = biphasic::case::parse_case(
-        &std::fs::read_to_string(path).unwrap(),
-        path,
-        &overrides(&[("solver.linear", "\"petsc\"")]),
-    )
-    .unwrap();
-    let msg = case.setup_3d(path).err().expect("refused").to_string();
+    let msg = refusal(&[("solver.linear", "\"petsc\"")]);
     assert!(msg.contains("solver.linear"), "{msg}");
     assert!(msg.contains("--features petsc"), "{msg}");
 }
@@ -114,16 +107,21 @@ fn petsc_without_the_feature_is_a_case_error() {
 /// it is an error instead, in every build.
 #[test]
 fn petsc_options_without_petsc_is_a_case_error() {
+    let msg = refusal(&[
+        ("solver.linear", "\"lu\""),
+        ("solver.petsc_options", "\"-ksp_rtol 1e-6\""),
+    ]);
+    assert!(msg.contains("solver.petsc_options"), "{msg}");
+}
+
+/// The error the shipped cylinder case gives with these overrides.
+fn refusal(set: &[(&str, &str)]) -> String {
     let path = std::path::Path::new(CYLINDER_CASE);
     let case = biphasic::case::parse_case(
         &std::fs::read_to_string(path).unwrap(),
         path,
-        &overrides(&[
-            ("solver.linear", "\"lu\""),
-            ("solver.petsc_options", "\"-ksp_rtol 1e-6\""),
-        ]),
+        &overrides(set),
     )
     .unwrap();
-    let msg = case.setup_3d(path).err().expect("refused").to_string();
-    assert!(msg.contains("solver.petsc_options"), "{msg}");
+    case.setup_3d(path).err().expect("refused").to_string()
 }
