@@ -52,6 +52,7 @@ fn a_failed_ldlt_falls_back_to_lu() {
     pb.linear = biphasic::solver::linear::faer(
         biphasic::solver::sparse::LinearKind::Ldlt,
         vec![1; pb.n_free],
+        Vec::new(),
     );
     let run = biphasic::physics::stepping::run(&mut pb, &mut |_, _, _, _| Ok(()), &mut |_, _| {});
     assert!(run.failure.is_none(), "{:?}", run.failure);

@@ -225,8 +225,8 @@ pub fn bench_3d(mesh: Option<&Path>, set: &[(String, String)]) -> Result<()> {
         }
         let s = &run.stats;
         println!(
-            "\n{flow}: {} unknowns, {} steps ({} rejected), {} Newton, {} factorizations, {} Krylov iterations; assembly {:.1} s, factor {:.1} s, solve {:.1} s, wall {:.1} s, peak {:.0} MiB{}",
-            pb.n, s.steps, s.rejected_steps, s.newton_iterations, s.factorizations, s.krylov_iterations, s.assembly_seconds, s.factor_seconds, s.solve_seconds, run.wall_seconds,
+            "\n{flow}: {} unknowns, {} steps ({} rejected), {} Newton, {} factorizations{}, {} Krylov iterations; assembly {:.1} s, factor {:.1} s, solve {:.1} s, wall {:.1} s, peak {:.0} MiB{}",
+            pb.n, s.steps, s.rejected_steps, s.newton_iterations, s.factorizations, factor_size(pb.linear.stats()), s.krylov_iterations, s.assembly_seconds, s.factor_seconds, s.solve_seconds, run.wall_seconds,
             crate::app::run3d::peak_memory_mib().unwrap_or(f64::NAN),
             pb.linear_fallback.as_ref().map_or(String::new(), |w| format!("\n  linear solver fell back to LU: {w}"))
         );
@@ -298,4 +298,12 @@ pub fn bench_3d(mesh: Option<&Path>, set: &[(String, String)]) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// The LDLᵀ factor's size and ordering, for the benchmark line ("" otherwise).
+fn factor_size(s: &crate::solver::sparse::LinearStats) -> String {
+    if s.factor_nonzeros == 0 {
+        return String::new();
+    }
+    format!(" ({:.1}M stored in L, {})", s.factor_nonzeros as f64 / 1e6, s.ordering)
 }

@@ -208,6 +208,8 @@ pub fn run(
         "assembly_seconds": run.stats.assembly_seconds,
         "factor_seconds": run.stats.factor_seconds,
         "solve_seconds": run.stats.solve_seconds,
+        "factor_ordering": pb.linear.stats().ordering,
+        "factor_nonzeros": pb.linear.stats().factor_nonzeros,
         "peak_memory_mib": peak_memory_mib(),
         "linear_fallback": pb.linear_fallback,
         "unknowns": pb.n,

@@ -193,6 +193,9 @@ pub struct Problem3d {
     pub newton_log: Vec<(f64, f64)>,
     /// Δt_eff of the factorization held by `lu`, if it may be reused
     factor_dt: Option<f64>,
+    /// the contraction rate the held factorization showed in Newton
+    /// (`solver::newton::Converged::rate`), once measured
+    factor_rate: Option<f64>,
     /// the time integrator's error weights (u in m, p in Pa): when set,
     /// Newton also requires its last correction to be below
     /// `NEWTON_CORRECTION` of them (see [`Problem3d::newton`])
@@ -392,6 +395,7 @@ impl Problem3d {
                 .map(|d| std::array::from_fn(|b| d[U_DOFS + b]))
                 .collect(),
             p_cell_volumes: geometry.iter().map(|g| g.volume()).collect(),
+            pressure_nodes: vertex_nodes.clone(),
         };
         let linear = crate::solver::linear::build(
             setup.controls.linear,
@@ -426,6 +430,7 @@ impl Problem3d {
             assembly_seconds: 0.0,
             newton_log: Vec::new(),
             factor_dt: None,
+            factor_rate: None,
             newton_weights: None,
             linear_fallback: None,
         })
@@ -637,6 +642,7 @@ impl Problem3d {
             modified,
             correction_limit: NEWTON_CORRECTION,
             forcing: Default::default(),
+            rate: None,
         };
         // The p-block of the tangent scales with Δt_eff: a factorization from
         // a step of very different size is too poor to keep (the contraction
@@ -651,6 +657,10 @@ impl Problem3d {
             self.factor_dt = None;
         }
         let kept = self.factor_dt.is_some();
+        let controls = crate::solver::newton::NewtonControls {
+            rate: self.factor_rate.filter(|_| kept),
+            ..controls
+        };
         let mut log = Vec::new();
         let mut step = ImplicitStep {
             pb: self,
@@ -661,7 +671,12 @@ impl Problem3d {
         };
         let result = crate::solver::newton::solve(&mut step, x, &controls, kept, &mut log);
         self.newton_log = log;
-        result.map(|c| (c.iterations, c.residual))
+        result.map(|c| {
+            if c.rate.is_some() {
+                self.factor_rate = c.rate;
+            }
+            (c.iterations, c.residual)
+        })
     }
 
     /// LDLᵀ or the PETSc Krylov solver failed: switch to LU of the
@@ -673,7 +688,7 @@ impl Problem3d {
         }
         self.setup.controls.linear = LinearKind::Lu;
         let stats = self.linear.stats().clone();
-        self.linear = crate::solver::linear::faer(LinearKind::Lu, Vec::new());
+        self.linear = crate::solver::linear::faer(LinearKind::Lu, Vec::new(), Vec::new());
         *self.linear.stats_mut() = stats;
         self.factor_dt = None;
         self.linear_fallback = Some(why.to_string());
@@ -754,6 +769,7 @@ impl crate::solver::newton::NewtonSystem for ImplicitStep<'_> {
 
     fn factor(&mut self) -> std::result::Result<(), String> {
         let pb = &mut *self.pb;
+        pb.factor_rate = None;
         pb.linear.factor(&pb.matrix).map_err(|e| e.to_string())?;
         pb.factor_dt = Some(self.history.dt_eff);
         Ok(())

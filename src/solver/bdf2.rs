@@ -90,6 +90,19 @@ pub fn shrink(err: f64) -> f64 {
     (0.9 * err.powf(-1.0 / 3.0)).clamp(0.2, 0.9)
 }
 
+/// The retry over a rejected step `h` with weighted error `err` (> 1),
+/// when the step before it, `(h0, err0)`, was rejected too: the error's
+/// order in h is then observed, `ln(err0/err)/ln(h0/h)`, not assumed 3.
+/// After a kink of the load the estimate fell about linearly with h, and
+/// the cubic model's shrinks of 0.6–0.7 took seven rejections in a row.
+pub fn shrink_after(err: f64, h: f64, previous: Option<(f64, f64)>) -> f64 {
+    let Some((h0, err0)) = previous.filter(|&(h0, e0)| h < h0 && err > 1.0 && e0 > err) else {
+        return shrink(err);
+    };
+    let order = ((err0 / err).ln() / (h0 / h).ln()).clamp(0.5, 3.0);
+    (0.9 * err.powf(-1.0 / order)).clamp(0.1, 0.9)
+}
+
 /// Lagrange weights at `t` for nodes t0, t1, t2.
 fn lagrange3(t0: f64, t1: f64, t2: f64, t: f64) -> (f64, f64, f64) {
     let l0 = (t - t1) * (t - t2) / ((t0 - t1) * (t0 - t2));

@@ -49,6 +49,26 @@ pub struct Layout {
     pub p_cells: Vec<[usize; 4]>,
     /// each element's reference volume (m³)
     pub p_cell_volumes: Vec<f64>,
+    /// the node of each pressure unknown (global `n_u + i` is at node
+    /// `pressure_nodes[i]`)
+    pub pressure_nodes: Vec<usize>,
+}
+
+impl Layout {
+    /// The reference point of each free unknown (for a geometric ordering).
+    pub fn points(&self) -> Vec<[f64; 3]> {
+        self.free_first
+            .iter()
+            .map(|&g| {
+                let node = if g < self.n_u {
+                    g / 3
+                } else {
+                    self.pressure_nodes[g - self.n_u]
+                };
+                self.coordinates[node]
+            })
+            .collect()
+    }
 }
 
 /// The solver of `kind`: faer's LU or LDLᵀ (`signs`, see [`faer`]), or
@@ -61,7 +81,7 @@ pub fn build(
     options: &str,
 ) -> Result<Box<dyn LinearSolver>> {
     match kind {
-        LinearKind::Lu | LinearKind::Ldlt => Ok(faer(kind, signs)),
+        LinearKind::Lu | LinearKind::Ldlt => Ok(faer(kind, signs, layout.points())),
         #[cfg(feature = "petsc")]
         LinearKind::Petsc => Ok(Box::new(super::petsc::PetscKrylov::new(layout, options)?)),
         #[cfg(not(feature = "petsc"))]
@@ -80,12 +100,15 @@ pub fn build(
 pub const HAVE_PETSC: bool = cfg!(feature = "petsc");
 
 /// faer's sparse LU, or its LDLᵀ with `signs` the expected pivot signs of
-/// the quasi-definite matrix (+1 for u, −1 for p, one per free unknown).
-pub fn faer(kind: LinearKind, signs: Vec<i8>) -> Box<dyn LinearSolver> {
+/// the quasi-definite matrix (+1 for u, −1 for p, one per free unknown)
+/// and `points` the unknowns' positions (for nested dissection; may be
+/// empty, then AMD alone orders it).
+pub fn faer(kind: LinearKind, signs: Vec<i8>, points: Vec<[f64; 3]>) -> Box<dyn LinearSolver> {
     let mut s = ScaledLu::default();
     s.kind = Some(kind);
     if kind == LinearKind::Ldlt {
         s.signs = signs;
+        s.points = points;
     }
     Box::new(s)
 }

@@ -4,6 +4,7 @@ pub mod bdf2;
 pub mod esdirk;
 pub mod linear;
 pub mod newton;
+pub mod ordering;
 #[cfg(feature = "petsc")]
 pub mod petsc;
 pub mod schedule;

@@ -27,6 +27,22 @@ pub struct NewtonControls {
     /// how accurately an iterative linear solver solves (ignored by
     /// direct solvers)
     pub forcing: Forcing,
+    /// the contraction rate a kept factorization showed in an earlier
+    /// solve ([`Converged::rate`]), if it is used again
+    pub rate: Option<f64>,
+}
+
+/// How much a contraction rate measured in an earlier solve is inflated
+/// before it stands for this one's (the kept tangent ages as Δt moves).
+const RATE_SAFETY: f64 = 2.0;
+
+/// The error left after a correction of size `correction` (in error
+/// weights) by an iteration contracting at `rate`: `ρ/(1 − ρ)·‖δ‖`, the
+/// geometric series of the corrections still to come. `None` when the rate
+/// is too slow to say (then the next correction must be computed).
+fn remaining_error(correction: f64, rate: f64) -> Option<f64> {
+    let rho = RATE_SAFETY * rate;
+    (rho < 0.5).then(|| correction * rho / (1.0 - rho))
 }
 
 /// The forcing term of inexact Newton: the relative linear residual each
@@ -194,6 +210,10 @@ pub struct Converged {
     pub iterations: usize,
     /// the residual at the solution (reactions and boundary flows)
     pub residual: Vec<f64>,
+    /// the largest ratio of two successive full corrections with the
+    /// factorization held at the end, if two were taken: the kept
+    /// tangent's contraction rate, for the next solve's `rate`
+    pub rate: Option<f64>,
 }
 
 /// Solve from the guess in `x`. `kept`: a factorization from before may be
@@ -203,6 +223,14 @@ pub struct Converged {
 /// Convergence: both normalised residuals below `tol` and the last
 /// correction below `correction_limit` error weights; a residual at
 /// round-off (1e-14) also ends it, so the test can always be met.
+///
+/// With a kept factorization whose contraction rate ρ an earlier solve
+/// measured (`c.rate`), the first correction is tested by the error it
+/// leaves, 2ρ/(1 − 2ρ)·‖δ‖, instead of by the size of a second one, as
+/// CVODE and IDA carry their rate across steps (Hindmarsh et al., ACM TOMS
+/// 31, 2005). On the 29k cylinder (issue 10) ρ is ~0.005–0.02: the
+/// predictor is ~2.5 weights off, one correction leaves ~0.03, and each
+/// step needed a second solve and residual only to show it.
 pub fn solve<S: NewtonSystem>(
     sys: &mut S,
     x: &mut [f64],
@@ -221,15 +249,26 @@ pub fn solve<S: NewtonSystem>(
     log.clear();
     // (η, merit) of the last inexact solve
     let mut last_forcing: Option<(f64, f64)> = None;
+    // the rate of the factorization in use: carried from before until
+    // this solve measures one, forgotten when it refactors
+    let mut known_rate = if c.modified && kept { c.rate } else { None };
+    let mut measured_rate: Option<f64> = None;
+    // the last full correction with the factorization in use
+    let mut last_full: Option<f64> = None;
     for it in 0..=c.max_iterations {
         let (nu, np) = sys.norms(&r);
         log.push((nu, np));
-        if (nu < c.tol && np < c.tol && correction <= c.correction_limit)
+        let left = match (measured_rate, known_rate) {
+            (None, Some(rho)) => remaining_error(correction, rho).unwrap_or(correction),
+            _ => correction,
+        };
+        if (nu < c.tol && np < c.tol && left <= c.correction_limit)
             || (nu < 1e-14 && np < 1e-14)
         {
             return Ok(Converged {
                 iterations: it,
                 residual: r,
+                rate: measured_rate,
             });
         }
         if it == c.max_iterations {
@@ -241,6 +280,7 @@ pub fn solve<S: NewtonSystem>(
                 r = sys.assemble(x, true)?;
                 continue;
             }
+            (known_rate, measured_rate, last_full) = (None, None, None);
         }
         let merit = nu.max(np);
         if sys.inexact() {
@@ -285,6 +325,15 @@ pub fn solve<S: NewtonSystem>(
         };
         if let Some(w) = sys.weighted(&dx) {
             correction = alpha * w;
+            if alpha == 1.0 {
+                if let Some(previous) = last_full.filter(|&p| p > 0.0) {
+                    let ratio = correction / previous;
+                    measured_rate = Some(measured_rate.map_or(ratio, |m: f64| m.max(ratio)));
+                }
+                last_full = Some(correction);
+            } else {
+                last_full = None;
+            }
         }
         r = rn;
         if c.modified {

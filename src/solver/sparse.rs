@@ -113,6 +113,10 @@ pub struct LinearStats {
     pub solve_seconds: f64,
     /// Krylov iterations over all solves (0 for the direct solvers)
     pub krylov_iterations: usize,
+    /// LDLᵀ: the fill-reducing ordering kept and its factor's stored
+    /// values ("" and 0 for the other solvers)
+    pub ordering: &'static str,
+    pub factor_nonzeros: usize,
 }
 
 /// The scaled LU of one matrix.
@@ -124,6 +128,8 @@ pub struct ScaledLu {
     l_values: Vec<f64>,
     /// LDLᵀ: the expected sign of each pivot (+1 for u, −1 for p)
     pub signs: Vec<i8>,
+    /// LDLᵀ: the point of each unknown (for nested dissection; empty: AMD)
+    pub points: Vec<[f64; 3]>,
     /// the factorization to use (LU if unset)
     pub kind: Option<LinearKind>,
     scale: Vec<f64>,
@@ -139,6 +145,7 @@ impl Default for ScaledLu {
             cholesky: None,
             l_values: Vec::new(),
             signs: Vec::new(),
+            points: Vec::new(),
             kind: None,
             scale: Vec::new(),
             scaled: Vec::new(),
@@ -187,13 +194,9 @@ impl ScaledLu {
             }
             LinearKind::Ldlt => {
                 if self.cholesky.is_none() {
-                    let sym = factorize_symbolic_cholesky(
-                        a.symbolic.as_ref(),
-                        Side::Upper,
-                        SymmetricOrdering::Amd,
-                        Default::default(),
-                    )
-                    .map_err(|e| Error::LinearSolve(format!("symbolic LDLᵀ: {e:?}")))?;
+                    let (sym, ordering) = self.symbolic_ldlt(a)?;
+                    self.stats.ordering = ordering;
+                    self.stats.factor_nonzeros = sym.len_val();
                     self.l_values = vec![0.0; sym.len_val()];
                     self.cholesky = Some(sym);
                 }
@@ -238,6 +241,33 @@ impl ScaledLu {
         self.stats.factorizations += 1;
         self.stats.factor_seconds += clock.elapsed().as_secs_f64();
         Ok(())
+    }
+
+    /// The symbolic LDLᵀ of `a`'s pattern with the smaller factor of AMD
+    /// and nested dissection (when the unknowns' points are known): the
+    /// symbolic analyses cost a few numeric factorizations' worth of
+    /// nothing next to a run's dozens of numeric ones.
+    fn symbolic_ldlt(&self, a: &SparseMatrix) -> Result<(SymbolicCholesky<usize>, &'static str)> {
+        let symbolic = |ordering| {
+            factorize_symbolic_cholesky(a.symbolic.as_ref(), Side::Upper, ordering, Default::default())
+                .map_err(|e| Error::LinearSolve(format!("symbolic LDLᵀ: {e:?}")))
+        };
+        let amd = symbolic(SymmetricOrdering::Amd)?;
+        if self.points.len() != a.n {
+            return Ok((amd, "AMD"));
+        }
+        let forward = super::ordering::nested_dissection(&a.col_ptr, &a.row_idx, &self.points);
+        let mut inverse = vec![0; a.n];
+        for (k, &j) in forward.iter().enumerate() {
+            inverse[j] = k;
+        }
+        let perm = faer::perm::PermRef::new_checked(&forward, &inverse, a.n);
+        let nd = symbolic(SymmetricOrdering::Custom(perm))?;
+        Ok(if nd.len_val() < amd.len_val() {
+            (nd, "nested dissection")
+        } else {
+            (amd, "AMD")
+        })
     }
 
     fn raw_solve(&self, b: &[f64]) -> Vec<f64> {

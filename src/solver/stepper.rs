@@ -211,6 +211,8 @@ where
     let h_min = min_step(t_end);
     let mut t = 0.0;
     let mut rejected_in_a_row = 0usize;
+    // (h, estimate) of the last step, if the error test rejected it
+    let mut last_rejection: Option<(f64, f64)> = None;
     // (h, estimate) of the last rejected first step
     let mut first_try: Option<(f64, f64)> = None;
     for &stop in &stops {
@@ -258,6 +260,7 @@ where
                     rejected_in_a_row += 1;
                     observer.rejected(&counts);
                     h = hs * 0.25;
+                    last_rejection = None;
                     if h < h_min || rejected_in_a_row >= MAX_REJECTIONS {
                         let halt = Halt::Solve {
                             t: t_new,
@@ -310,7 +313,8 @@ where
                 counts.rejected_steps += 1;
                 rejected_in_a_row += 1;
                 observer.rejected(&counts);
-                h = hs * bdf2::shrink(err);
+                h = hs * bdf2::shrink_after(err, hs, last_rejection);
+                last_rejection = Some((hs, err));
                 if h < h_min || rejected_in_a_row >= MAX_REJECTIONS {
                     let halt = Halt::ErrorTest {
                         t: t_new,
@@ -327,6 +331,7 @@ where
             // Accepted.
             counts.steps += 1;
             rejected_in_a_row = 0;
+            last_rejection = None;
             let step = Accepted {
                 t: t_new,
                 x: &xt,
@@ -360,6 +365,16 @@ where
                 states.clear();
             }
             states.extend(midpoint);
+            if hit && is_output(&c.breakpoints, t_new, t_end) {
+                // A breakpoint is a kink of the load: the states before it
+                // are not extrapolated across it. BDF2 restarts like the
+                // first step (backward Euler, error by step doubling).
+                // Kept, the predictor's error ~ h·(jump in the rate) fell
+                // only linearly with h: the paper's cylinder rejected nine
+                // steps in a row after its ramp (0.48 s down to 3e-3 s).
+                states.clear();
+                first_try = None;
+            }
             states.push((t_new, xt));
             while states.len() > 3 {
                 states.remove(0);
