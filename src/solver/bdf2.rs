@@ -128,4 +128,19 @@ mod tests {
         let p = predictor(&states, 1.5, 0.7);
         assert!((p[0] - x(1.5)).abs() < 1e-12);
     }
+
+    #[test]
+    fn a_second_rejection_shrinks_by_the_observed_order() {
+        // The estimate halved when h halved: order 1, so an estimate of 5
+        // asks for h/5.6 (0.9/5), not the cubic model's 0.53.
+        let f = shrink_after(5.0, 0.5, Some((1.0, 10.0)));
+        assert!((f - 0.18).abs() < 1e-12, "{f}");
+        assert!((shrink(5.0) - 0.9 * 5f64.powf(-1.0 / 3.0)).abs() < 1e-15);
+        // A cubic estimate (h/2 → e/8) keeps the cubic model.
+        let f = shrink_after(1.25, 0.5, Some((1.0, 10.0)));
+        assert!((f - shrink(1.25)).abs() < 1e-12, "{f}");
+        // No earlier rejection, or one that does not show a fall: the model.
+        assert_eq!(shrink_after(5.0, 0.5, None), shrink(5.0));
+        assert_eq!(shrink_after(5.0, 0.5, Some((1.0, 4.0))), shrink(5.0));
+    }
 }

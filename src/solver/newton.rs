@@ -163,6 +163,85 @@ mod tests {
         // correction's need wins over EW's loose term.
         assert_eq!(f.term(1e-3, Some((1e-2, 1.1e-3)), tol, 50.0, limit), 1e-3);
     }
+
+    /// f(x) = x − 1 solved with a kept slope of 1.01: modified Newton
+    /// contracts the error by ρ = 1 − 1/1.01 ≈ 0.0099 per iteration.
+    struct Line;
+
+    impl NewtonSystem for Line {
+        type Error = ();
+        fn assemble(&mut self, x: &[f64], _: bool) -> Result<Vec<f64>, ()> {
+            Ok(vec![x[0] - 1.0])
+        }
+        fn norms(&self, r: &[f64]) -> (f64, f64) {
+            (r[0].abs(), 0.0)
+        }
+        fn factor(&mut self) -> Result<(), String> {
+            Ok(())
+        }
+        fn solve(&mut self, r: &[f64]) -> Result<Vec<f64>, String> {
+            Ok(vec![-r[0] / 1.01])
+        }
+        fn fall_back(&mut self, _: &str) -> Result<(), ()> {
+            Err(())
+        }
+        fn step(&self, x: &mut [f64], base: &[f64], dx: &[f64], alpha: f64) {
+            x[0] = base[0] + alpha * dx[0];
+        }
+        fn weighted(&self, dx: &[f64]) -> Option<f64> {
+            Some(dx[0].abs() / 1e-3)
+        }
+        fn has_weights(&self) -> bool {
+            true
+        }
+        fn discard_factorization(&mut self) {}
+        fn shorter_may_help(&self, _: &()) -> bool {
+            false
+        }
+        fn no_convergence(&self, _: Vec<(f64, f64)>) {}
+    }
+
+    #[test]
+    fn a_measured_contraction_rate_lets_one_correction_pass() {
+        let controls = NewtonControls {
+            tol: 1e-4,
+            max_iterations: 10,
+            modified: true,
+            correction_limit: 0.1,
+            forcing: Forcing::default(),
+            rate: None,
+        };
+        let mut log = Vec::new();
+        // Without a rate: the first correction (1.98 weights) fails the
+        // test and a second one (0.0196) shows the rate.
+        let mut x = vec![1.002];
+        let c = solve(&mut Line, &mut x, &controls, true, &mut log).unwrap();
+        assert_eq!(c.iterations, 2);
+        let rate = c.rate.expect("two full corrections");
+        assert!((rate - (1.0 - 1.0 / 1.01)).abs() < 1e-6, "{rate}");
+        // With it, the first correction leaves 2ρ/(1 − 2ρ)·1.98 ≈ 0.040
+        // weights by the estimate; the error actually left is 0.0198.
+        let with_rate = NewtonControls {
+            rate: Some(rate),
+            ..controls
+        };
+        let mut x = vec![1.002];
+        let c = solve(&mut Line, &mut x, &with_rate, true, &mut log).unwrap();
+        assert_eq!(c.iterations, 1);
+        assert!((x[0] - 1.0).abs() / 1e-3 < 0.1 * 0.5, "{}", x[0]);
+        // The rate is not used unless the factorization was kept, nor when
+        // it is too slow to bound the rest (2ρ ≥ 0.5).
+        let mut x = vec![1.002];
+        let c = solve(&mut Line, &mut x, &with_rate, false, &mut log).unwrap();
+        assert_eq!(c.iterations, 2);
+        let slow = NewtonControls {
+            rate: Some(0.3),
+            ..controls
+        };
+        let mut x = vec![1.002];
+        let c = solve(&mut Line, &mut x, &slow, true, &mut log).unwrap();
+        assert_eq!(c.iterations, 2);
+    }
 }
 
 /// What Newton needs of a system.

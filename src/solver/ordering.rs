@@ -7,9 +7,13 @@
 //! sits at a mesh point, so the cut is a coordinate plane and no graph
 //! partitioner (METIS, a C library) is needed: of planes normal to the three
 //! axes near the median, the one with the smallest separator is taken. The
-//! separator is a minimum vertex cover of the edges the plane cuts (König's
-//! theorem; never larger than either side's boundary), so the two halves
-//! left are not coupled and their factors fill nothing across.
+//! separator is a vertex cover of the couplings the plane cuts, built by
+//! König's construction from a matching of the two sides' boundaries, so
+//! it is near the smallest possible and the two halves left are not
+//! coupled: their factors fill nothing across. Measured on the graded
+//! cylinders (factor values stored): 29k unknowns 13.4M against AMD's
+//! 19.2M, 93k 85M against 143M; one side's boundary as the separator
+//! gave 15.4M at 29k.
 //! Rows much denser than the rest (a platen's shared unknown couples its
 //! whole face) are numbered after everything, as minimum degree would.
 //! `solver::sparse` keeps whichever of this and AMD gives the smaller

@@ -457,6 +457,55 @@ mod tests {
         }
     }
 
+    /// Counts the rejected steps that start at or after `kink`.
+    struct RejectionsAfter {
+        kink: f64,
+        t: f64,
+        count: usize,
+    }
+
+    impl StepObserver<Relaxation> for RejectionsAfter {
+        type Error = ();
+        fn poll(&mut self, t: f64) -> Result<(), ()> {
+            self.t = t;
+            Ok(())
+        }
+        fn accepted(&mut self, _: &Relaxation, _: &Accepted, _: &Counts) -> Result<(), ()> {
+            Ok(())
+        }
+        fn rejected(&mut self, _: &Counts) {
+            if self.t >= self.kink {
+                self.count += 1;
+            }
+        }
+    }
+
+    #[test]
+    fn a_kink_restarts_the_integration_without_a_run_of_rejections() {
+        let controls = StepControls {
+            t_end: 3.0,
+            dt_initial: 1e-3,
+            dt_max: 1.0,
+            breakpoints: vec![1.0],
+            output_times: vec![3.0],
+        };
+        let mut sys = Relaxation {
+            lambda: 2.0,
+            rtol: 1e-5,
+            solves: 0,
+        };
+        let mut obs = RejectionsAfter {
+            kink: 1.0,
+            t: 0.0,
+            count: 0,
+        };
+        let (_, halt) = integrate(&mut sys, &mut obs, &controls, vec![0.0]);
+        assert!(halt.is_none());
+        // Measured: 2 rejections after the kink; 3 when the history is
+        // kept across it, 4 when the retries also assume a cubic error.
+        assert!(obs.count <= 2, "{} rejections after the kink", obs.count);
+    }
+
     #[test]
     fn the_loop_lands_on_stops_and_its_error_follows_the_tolerance() {
         let controls = StepControls {
