@@ -305,5 +305,9 @@ fn factor_size(s: &crate::solver::sparse::LinearStats) -> String {
     if s.factor_nonzeros == 0 {
         return String::new();
     }
-    format!(" ({:.1}M stored in L, {})", s.factor_nonzeros as f64 / 1e6, s.ordering)
+    format!(
+        " ({:.1}M stored in L, {})",
+        s.factor_nonzeros as f64 / 1e6,
+        s.ordering
+    )
 }

@@ -341,9 +341,7 @@ pub fn solve<S: NewtonSystem>(
             (None, Some(rho)) => remaining_error(correction, rho).unwrap_or(correction),
             _ => correction,
         };
-        if (nu < c.tol && np < c.tol && left <= c.correction_limit)
-            || (nu < 1e-14 && np < 1e-14)
-        {
+        if (nu < c.tol && np < c.tol && left <= c.correction_limit) || (nu < 1e-14 && np < 1e-14) {
             return Ok(Converged {
                 iterations: it,
                 residual: r,

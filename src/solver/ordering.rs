@@ -219,17 +219,21 @@ impl Dissection<'_> {
         // `seen[v] == visit`: v was met in the current search.
         let (mate, seen) = (&mut self.mate, &mut self.seen);
         let mut frames: Vec<(usize, usize)> = Vec::new(); // (left vertex, next edge)
-        // A greedy matching first, then augmenting paths of bounded search:
-        // the exhaustive search was quadratic on P2 cliques (1–2 s at 10⁴
-        // unknowns), and König's construction below gives a vertex cover
-        // from any matching (a smaller one the closer it is to maximum).
+                                                          // A greedy matching first, then augmenting paths of bounded search:
+                                                          // the exhaustive search was quadratic on P2 cliques (1–2 s at 10⁴
+                                                          // unknowns), and König's construction below gives a vertex cover
+                                                          // from any matching (a smaller one the closer it is to maximum).
         for &l in &boundary {
             if let Some(r) = right_of(l).find(|&r| mate[r] == NONE) {
                 mate[l] = r;
                 mate[r] = l;
             }
         }
-        let unmatched: Vec<usize> = boundary.iter().copied().filter(|&l| mate[l] == NONE).collect();
+        let unmatched: Vec<usize> = boundary
+            .iter()
+            .copied()
+            .filter(|&l| mate[l] == NONE)
+            .collect();
         for root in unmatched {
             self.visit += 1;
             let visit = self.visit;
@@ -314,9 +318,11 @@ impl Dissection<'_> {
 
 fn longest_axis(points: &[[f64; 3]], set: &[usize]) -> usize {
     let extent = |axis: usize| {
-        let (lo, hi) = set.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &j| {
-            (lo.min(points[j][axis]), hi.max(points[j][axis]))
-        });
+        let (lo, hi) = set
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &j| {
+                (lo.min(points[j][axis]), hi.max(points[j][axis]))
+            });
         hi - lo
     };
     (0..3)

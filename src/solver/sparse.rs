@@ -249,8 +249,13 @@ impl ScaledLu {
     /// nothing next to a run's dozens of numeric ones.
     fn symbolic_ldlt(&self, a: &SparseMatrix) -> Result<(SymbolicCholesky<usize>, &'static str)> {
         let symbolic = |ordering| {
-            factorize_symbolic_cholesky(a.symbolic.as_ref(), Side::Upper, ordering, Default::default())
-                .map_err(|e| Error::LinearSolve(format!("symbolic LDLᵀ: {e:?}")))
+            factorize_symbolic_cholesky(
+                a.symbolic.as_ref(),
+                Side::Upper,
+                ordering,
+                Default::default(),
+            )
+            .map_err(|e| Error::LinearSolve(format!("symbolic LDLᵀ: {e:?}")))
         };
         let amd = symbolic(SymmetricOrdering::Amd)?;
         if self.points.len() != a.n {

@@ -457,6 +457,17 @@ mod tests {
         }
     }
 
+    /// The loop's controls for the ramp's kink at t = 1.
+    fn ramp_controls(t_end: f64, output_times: Vec<f64>) -> StepControls {
+        StepControls {
+            t_end,
+            dt_initial: 1e-3,
+            dt_max: 1.0,
+            breakpoints: vec![1.0],
+            output_times,
+        }
+    }
+
     /// Counts the rejected steps that start at or after `kink`.
     struct RejectionsAfter {
         kink: f64,
@@ -482,13 +493,7 @@ mod tests {
 
     #[test]
     fn a_kink_restarts_the_integration_without_a_run_of_rejections() {
-        let controls = StepControls {
-            t_end: 3.0,
-            dt_initial: 1e-3,
-            dt_max: 1.0,
-            breakpoints: vec![1.0],
-            output_times: vec![3.0],
-        };
+        let controls = ramp_controls(3.0, vec![3.0]);
         let mut sys = Relaxation {
             lambda: 2.0,
             rtol: 1e-5,
@@ -508,13 +513,7 @@ mod tests {
 
     #[test]
     fn the_loop_lands_on_stops_and_its_error_follows_the_tolerance() {
-        let controls = StepControls {
-            t_end: 5.0,
-            dt_initial: 1e-3,
-            dt_max: 1.0,
-            breakpoints: vec![1.0],
-            output_times: vec![0.5, 2.0, 5.0],
-        };
+        let controls = ramp_controls(5.0, vec![0.5, 2.0, 5.0]);
         let mut worst = Vec::new();
         for rtol in [1e-3, 1e-5] {
             let mut sys = Relaxation {
