@@ -307,7 +307,7 @@ pub struct Converged {
 /// measured (`c.rate`), the first correction is tested by the error it
 /// leaves, 2ρ/(1 − 2ρ)·‖δ‖, instead of by the size of a second one, as
 /// CVODE and IDA carry their rate across steps (Hindmarsh et al., ACM TOMS
-/// 31, 2005). On the 29k cylinder (issue 10) ρ is ~0.005–0.02: the
+/// 31, 2005). On the 29k cylinder (issue 10) ρ is 0.0002–0.009: the
 /// predictor is ~2.5 weights off, one correction leaves ~0.03, and each
 /// step needed a second solve and residual only to show it.
 pub fn solve<S: NewtonSystem>(

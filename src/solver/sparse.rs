@@ -244,9 +244,9 @@ impl ScaledLu {
     }
 
     /// The symbolic LDLᵀ of `a`'s pattern with the smaller factor of AMD
-    /// and nested dissection (when the unknowns' points are known): the
-    /// symbolic analyses cost a few numeric factorizations' worth of
-    /// nothing next to a run's dozens of numeric ones.
+    /// and nested dissection (when the unknowns' points are known). Both
+    /// analyses and the ordering cost about one numeric factorization
+    /// (0.3 s at 29k unknowns, 2 s at 93k), once, against a run's dozens.
     fn symbolic_ldlt(&self, a: &SparseMatrix) -> Result<(SymbolicCholesky<usize>, &'static str)> {
         let symbolic = |ordering| {
             factorize_symbolic_cholesky(
