@@ -213,6 +213,8 @@ where
     let mut rejected_in_a_row = 0usize;
     // (h, estimate) of the last step, if the error test rejected it
     let mut last_rejection: Option<(f64, f64)> = None;
+    // the last accepted step ended on a breakpoint
+    let mut after_breakpoint = false;
     // (h, estimate) of the last rejected first step
     let mut first_try: Option<(f64, f64)> = None;
     for &stop in &stops {
@@ -315,6 +317,20 @@ where
                 observer.rejected(&counts);
                 h = hs * bdf2::shrink_after(err, hs, last_rejection);
                 last_rejection = Some((hs, err));
+                if after_breakpoint && states.len() >= 2 {
+                    // The first step after a breakpoint failed its error
+                    // test: the load has a kink there, and the states
+                    // before it are not to be extrapolated across it.
+                    // BDF2 restarts like the first step (backward Euler,
+                    // error by step doubling). Kept, the predictor's error
+                    // ~ h·(jump in the rate) fell only linearly with h: the
+                    // paper's cylinder rejected nine steps in a row after
+                    // its ramp (0.48 s down to 3e-3 s). A breakpoint the
+                    // step passes (a table's smooth stretch) keeps BDF2.
+                    states.drain(..states.len() - 1);
+                    first_try = None;
+                    after_breakpoint = false;
+                }
                 if h < h_min || rejected_in_a_row >= MAX_REJECTIONS {
                     let halt = Halt::ErrorTest {
                         t: t_new,
@@ -365,17 +381,8 @@ where
                 states.clear();
             }
             states.extend(midpoint);
-            if hit && is_output(&c.breakpoints, t_new, t_end) {
-                // A breakpoint is a kink of the load: the states before it
-                // are not extrapolated across it. BDF2 restarts like the
-                // first step (backward Euler, error by step doubling).
-                // Kept, the predictor's error ~ h·(jump in the rate) fell
-                // only linearly with h: the paper's cylinder rejected nine
-                // steps in a row after its ramp (0.48 s down to 3e-3 s).
-                states.clear();
-                first_try = None;
-            }
             states.push((t_new, xt));
+            after_breakpoint = hit && is_output(&c.breakpoints, t_new, t_end);
             while states.len() > 3 {
                 states.remove(0);
             }
@@ -492,7 +499,7 @@ mod tests {
     }
 
     #[test]
-    fn a_kink_restarts_the_integration_without_a_run_of_rejections() {
+    fn a_kink_costs_no_run_of_rejections() {
         let controls = ramp_controls(3.0, vec![3.0]);
         let mut sys = Relaxation {
             lambda: 2.0,
@@ -506,9 +513,11 @@ mod tests {
         };
         let (_, halt) = integrate(&mut sys, &mut obs, &controls, vec![0.0]);
         assert!(halt.is_none());
-        // Measured: 2 rejections after the kink; 3 when the history is
-        // kept across it, 4 when the retries also assume a cubic error.
-        assert!(obs.count <= 2, "{} rejections after the kink", obs.count);
+        // Measured: 3 rejections after the kink, the first of which
+        // restarts BDF2; 4 when the retries assume a cubic error and the
+        // history is kept across the kink (the paper's cylinder: 3
+        // against 9).
+        assert!(obs.count <= 3, "{} rejections after the kink", obs.count);
     }
 
     #[test]
