@@ -213,8 +213,6 @@ where
     let mut rejected_in_a_row = 0usize;
     // (h, estimate) of the last step, if the error test rejected it
     let mut last_rejection: Option<(f64, f64)> = None;
-    // the last accepted step ended on a breakpoint
-    let mut after_breakpoint = false;
     // (h, estimate) of the last rejected first step
     let mut first_try: Option<(f64, f64)> = None;
     for &stop in &stops {
@@ -317,20 +315,6 @@ where
                 observer.rejected(&counts);
                 h = hs * bdf2::shrink_after(err, hs, last_rejection);
                 last_rejection = Some((hs, err));
-                if after_breakpoint && states.len() >= 2 {
-                    // The first step after a breakpoint failed its error
-                    // test: the load has a kink there, and the states
-                    // before it are not to be extrapolated across it.
-                    // BDF2 restarts like the first step (backward Euler,
-                    // error by step doubling). Kept, the predictor's error
-                    // ~ h·(jump in the rate) fell only linearly with h: the
-                    // paper's cylinder rejected nine steps in a row after
-                    // its ramp (0.48 s down to 3e-3 s). A breakpoint the
-                    // step passes (a table's smooth stretch) keeps BDF2.
-                    states.drain(..states.len() - 1);
-                    first_try = None;
-                    after_breakpoint = false;
-                }
                 if h < h_min || rejected_in_a_row >= MAX_REJECTIONS {
                     let halt = Halt::ErrorTest {
                         t: t_new,
@@ -382,7 +366,6 @@ where
             }
             states.extend(midpoint);
             states.push((t_new, xt));
-            after_breakpoint = hit && is_output(&c.breakpoints, t_new, t_end);
             while states.len() > 3 {
                 states.remove(0);
             }
@@ -513,10 +496,9 @@ mod tests {
         };
         let (_, halt) = integrate(&mut sys, &mut obs, &controls, vec![0.0]);
         assert!(halt.is_none());
-        // Measured: 3 rejections after the kink, the first of which
-        // restarts BDF2; 4 when the retries assume a cubic error and the
-        // history is kept across the kink (the paper's cylinder: 3
-        // against 9).
+        // Measured: 3 rejections after the kink; 4 when the retries assume
+        // a cubic error. (Restarting BDF2 at the kink gave 2–3 here, but
+        // made LDLᵀ fail on the confined-relaxation protocol: not kept.)
         assert!(obs.count <= 3, "{} rejections after the kink", obs.count);
     }
 
