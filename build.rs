@@ -71,6 +71,14 @@ mod petsc {
         for dir in &lib.include_paths {
             check_conf(&dir.join("petscconf.h"));
         }
+        // `solver/petsc/mpi.rs` calls MPI itself (the replicated-state MPI
+        // run's allreduce), so it links the MPI that PETSc was built on.
+        if let Err(e) = pkg_config::Config::new().probe("mpi-c") {
+            println!(
+                "cargo:warning=pkg-config found no `mpi-c` ({e}); linking -lmpi from the default path"
+            );
+            println!("cargo:rustc-link-lib=mpi");
+        }
     }
 
     /// The hand-written bindings fix PetscInt = i32 and PetscScalar = f64.

@@ -25,20 +25,21 @@ fi
 
 cargo test --release
 
-# 2. The PETSc Krylov backend (cargo feature `petsc`): only its own tests,
-#    the rest of the suite is the default build's (the time budget).
-#    Debian's libpetsc-real-dev (PETSc 3.18 with OpenMPI and hypre) is
-#    installed when missing and run as root; otherwise the step is skipped
-#    with a warning, so a machine without PETSc still runs steps 1 and 2.
+# 2. The PETSc Krylov backend (cargo feature `petsc`): only its own tests
+#    and the two-process MPI run's; the rest of the suite is the default
+#    build's (the time budget). Debian's libpetsc-real-dev (PETSc 3.18 with
+#    OpenMPI and hypre) and openmpi-bin (mpirun) are installed when missing
+#    and run as root; otherwise the step is skipped with a warning, so a
+#    machine without PETSc still runs steps 1 and 3.
 petsc_pc=$(ls -d /usr/lib/petscdir/*/*-real/lib/pkgconfig 2>/dev/null | head -1 || true)
 if [ -z "$petsc_pc" ] && [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
   echo "installing libpetsc-real-dev (the petsc feature's tests)"
   apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends libpetsc-real-dev >/dev/null
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends libpetsc-real-dev openmpi-bin >/dev/null
   petsc_pc=$(ls -d /usr/lib/petscdir/*/*-real/lib/pkgconfig 2>/dev/null | head -1 || true)
 fi
 if [ -n "$petsc_pc" ]; then
-  cargo test --release --features petsc --test linear_petsc
+  cargo test --release --features petsc --test linear_petsc --test mpi
 else
   echo "warning: PETSc not installed (apt-get install libpetsc-real-dev); skipping the petsc feature's tests" >&2
 fi

@@ -4,7 +4,7 @@ use crate::app::bench::{bench, bench_3d};
 use crate::app::run::run_case;
 use crate::app::sweep::sweep;
 use crate::case;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::report::{Reporter, Verbosity};
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -120,7 +120,17 @@ fn overrides(set: &[String]) -> Result<Vec<(String, String)>> {
 
 /// Run the parsed command; the caller maps errors to exit codes.
 pub fn run(cli: Cli) -> Result<()> {
-    let verbosity = if cli.quiet {
+    // Under mpirun only rank 0 talks; the others run quietly beside it.
+    let world = crate::parallel::init()?;
+    if world.size > 1 && !matches!(cli.command, Command::Run { .. }) {
+        return Err(Error::Usage {
+            argument: "mpirun".into(),
+            message: "only `biphasic run` of a 3D case runs in several processes; \
+                      start the others without mpirun"
+                .into(),
+        });
+    }
+    let verbosity = if cli.quiet || !world.is_root() {
         Verbosity::Quiet
     } else if cli.verbose {
         Verbosity::Verbose

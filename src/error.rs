@@ -74,6 +74,9 @@ pub enum Error {
     Interrupted { signal: i32, t: f64 },
     #[error("bench run {run} failed: {reason}")]
     BenchRun { run: String, reason: String },
+    /// Another rank of an MPI run failed (it printed its own error).
+    #[error("MPI run: {0}")]
+    Parallel(String),
 }
 
 impl Error {
@@ -87,6 +90,7 @@ impl Error {
             Error::Interrupted { signal, .. } => 128 + signal,
             Error::LinearSolve(_) | Error::Petsc { .. } => 1,
             Error::Io { .. } => 4,
+            Error::Parallel(_) => 1,
         }
     }
 

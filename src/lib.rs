@@ -22,6 +22,7 @@ pub mod io;
 pub mod load;
 pub mod material;
 pub mod mesh;
+pub mod parallel;
 pub mod physics;
 pub mod report;
 pub mod signals;

@@ -80,6 +80,10 @@ impl Reporter {
 
     /// Write the log to `dir/run.log` (atomically).
     pub fn write_log(&self, dir: &Path) -> crate::error::Result<()> {
+        // In an MPI run rank 0's log is the run's (the others print nothing).
+        if !crate::parallel::world().is_root() {
+            return Ok(());
+        }
         let mut text = self.log.join("\n");
         text.push('\n');
         crate::io::write_atomic(&dir.join("run.log"), text.as_bytes())

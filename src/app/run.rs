@@ -26,11 +26,42 @@ pub fn run_case(
 ) -> Result<()> {
     let loaded = case::load(path, set)?;
     // The case is checked (and a 3D mesh read) before the folder is claimed.
+    let world = crate::parallel::world();
     if loaded.case.model.kind == case::ModelKind::ThreeD {
         let setup = loaded.case.setup_3d(&loaded.path)?;
-        let _claim = crate::io::claim_output(out)?;
+        if world.size > 1 && setup.controls.linear != crate::solver::sparse::LinearKind::Petsc {
+            return Err(crate::error::Error::Case {
+                path: loaded.path.clone(),
+                key: "solver.linear".into(),
+                message: format!(
+                    "an MPI run ({} processes) needs \"petsc\": the direct solvers run in one process",
+                    world.size
+                ),
+            });
+        }
+        // Rank 0 owns the folder; the others write their pieces into it
+        // once it has it.
+        let (claim, claimed) = if world.is_root() {
+            match crate::io::claim_output(out) {
+                Ok(c) => (Some(c), Ok(())),
+                Err(e) => (None, Err(e)),
+            }
+        } else {
+            (None, Ok(()))
+        };
+        crate::parallel::agree(claimed, "claiming the output folder")?;
+        let _claim = claim;
         let run = crate::app::run3d::run(&loaded, setup, out, report)?;
         return run.failure.map_or(Ok(()), Err);
+    }
+    if world.size > 1 {
+        return Err(crate::error::Error::Usage {
+            argument: "mpirun".into(),
+            message: format!(
+                "{}: a 1D case runs in one process; start it without mpirun",
+                path.display()
+            ),
+        });
     }
     let setup = setup_of(&loaded)?;
     let _claim = crate::io::claim_output(out)?;

@@ -31,7 +31,15 @@ fn cells(r: &Row3d) -> Vec<io::Cell> {
     c
 }
 
-fn write_fields(path: &Path, pb: &Problem3d, x: &[f64], f: &CellFields) -> Result<()> {
+/// Where `write_fields` writes: a whole-mesh `.vtu`, one rank's piece of
+/// an MPI run, or the `.pvtu` that joins the pieces.
+enum Target<'a> {
+    Whole(&'a Path),
+    Piece(&'a Path, &'a [usize]),
+    Join(&'a Path, &'a [String]),
+}
+
+fn write_fields(target: Target, pb: &Problem3d, x: &[f64], f: &CellFields) -> Result<()> {
     let mesh = &pb.setup.mesh;
     let displacement = &x[..pb.n_u];
     // P1 pressure at every node: corners carry it, edge nodes interpolate.
@@ -100,7 +108,11 @@ fn write_fields(path: &Path, pb: &Problem3d, x: &[f64], f: &CellFields) -> Resul
             values: &f.psc_zz,
         },
     ];
-    vtk::write_vtu(path, mesh, &point, &cell)
+    match target {
+        Target::Whole(path) => vtk::write_vtu(path, mesh, None, &point, &cell),
+        Target::Piece(path, elements) => vtk::write_vtu(path, mesh, Some(elements), &point, &cell),
+        Target::Join(path, pieces) => vtk::write_pvtu(path, pieces, &point, &cell),
+    }
 }
 
 /// Solve a 3D case and write `result.pvd` + `.vtu` files, `history.csv`,
@@ -130,9 +142,15 @@ pub fn run(
     // every accepted step, so SIGKILL loses at most the step under way.
     // SIGINT/SIGTERM end the run between steps, as "interrupted".
     let _signals = crate::signals::Guard::install();
-    io::write_running_summary(out, pb.setup.controls.t_end, &loaded.case)?;
+    // In an MPI run rank 0 writes every file but the other ranks' VTK pieces.
+    let world = pb.world;
+    if world.is_root() {
+        io::write_running_summary(out, pb.setup.controls.t_end, &loaded.case)?;
+    }
     let group_labels = crate::physics::observe::GroupObservables::new(&pb).labels();
-    let mut stream = io::HistoryStream::create(out, history_columns(&group_labels));
+    let mut stream = world
+        .is_root()
+        .then(|| io::HistoryStream::create(out, history_columns(&group_labels)));
     let mut entries: Vec<(f64, String)> = Vec::new();
     let out_dir = out.to_path_buf();
     let mut index = 0usize;
@@ -144,12 +162,33 @@ pub fn run(
     // Both hooks report; they are never called at the same time.
     let report_cell = std::cell::RefCell::new(&mut *report);
     let mut hook = |pb: &Problem3d, t: f64, x: &[f64], f: &CellFields| -> Result<()> {
-        let name = format!("result_{index:04}.vtu");
+        let name = if world.size == 1 {
+            let name = format!("result_{index:04}.vtu");
+            write_fields(Target::Whole(&out_dir.join(&name)), pb, x, f)?;
+            name
+        } else {
+            // Every piece is on disk before the .pvtu names it; a failure
+            // on any rank stops all of them (`parallel::agree`).
+            let piece = |r: usize| format!("result_{index:04}_p{r}.vtu");
+            let mine = out_dir.join(piece(world.rank));
+            let wrote = write_fields(Target::Piece(&mine, &pb.own_elements), pb, x, f);
+            crate::parallel::agree(wrote, "writing a VTK piece")?;
+            let name = format!("result_{index:04}.pvtu");
+            let joined = if world.is_root() {
+                let pieces: Vec<String> = (0..world.size).map(piece).collect();
+                write_fields(Target::Join(&out_dir.join(&name), &pieces), pb, x, f)
+            } else {
+                Ok(())
+            };
+            crate::parallel::agree(joined, "writing the .pvtu")?;
+            name
+        };
         index += 1;
-        write_fields(&out_dir.join(&name), pb, x, f)?;
         entries.push((t, name));
         // Rewrite the collection each time, so it is valid if the run stops.
-        vtk::write_pvd(&out_dir.join("result.pvd"), &entries)?;
+        if world.is_root() {
+            vtk::write_pvd(&out_dir.join("result.pvd"), &entries)?;
+        }
         report_cell.borrow_mut().line(format!(
             "  t = {t:>10.4e} s  wrote {}",
             out_dir.join(&entries[entries.len() - 1].1).display()
@@ -157,7 +196,7 @@ pub fn run(
         Ok(())
     };
     let mut on_step = |row: Option<&Row3d>, stats: &stepping::Stats3d| {
-        if let Some(row) = row {
+        if let (Some(row), Some(stream)) = (row, stream.as_mut()) {
             stream.push(&row.row, &cells(row));
         }
         let mut r = report_cell.borrow_mut();
@@ -186,8 +225,11 @@ pub fn run(
     drop(on_step);
     report.finish_bar();
     // The first I/O error is the one reported (a later one masked it).
-    if let Some(e) = stream.error.take() {
+    if let Some(e) = stream.as_mut().and_then(|s| s.error.take()) {
         run.failure.get_or_insert(e);
+    }
+    if !world.is_root() {
+        return Ok(run);
     }
     let table =
         history_columns(&run.group_labels).csv(run.history.iter().map(|r| (&r.row, cells(r))));
@@ -212,6 +254,7 @@ pub fn run(
         "factor_nonzeros": pb.linear.stats().factor_nonzeros,
         "peak_memory_mib": peak_memory_mib(),
         "linear_fallback": pb.linear_fallback,
+        "processes": world.size,
         "unknowns": pb.n,
         "free_unknowns": pb.n_free,
         "nonzeros": pb.matrix.nnz(),
@@ -268,8 +311,16 @@ pub fn run(
         report.line(format!("  FAILED: {e}"));
     }
     report.line(format!(
-        "  wrote {}/{{result.pvd, result_*.vtu, history.csv, summary.json, run.log}}",
-        out.display()
+        "  wrote {}/{{result.pvd, {}, history.csv, summary.json, run.log}}",
+        out.display(),
+        if world.size == 1 {
+            "result_*.vtu".to_string()
+        } else {
+            format!(
+                "result_*.pvtu with their pieces result_*_p0..{}.vtu",
+                world.size - 1
+            )
+        }
     ));
     report.write_log(out)?;
     Ok(run)

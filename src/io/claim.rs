@@ -53,7 +53,7 @@ fn ours(name: &str) -> bool {
     matches!(
         name,
         "history.csv" | "profiles.csv" | "summary.json" | "run.log" | "result.pvd" | "sweep.csv"
-    ) || (name.starts_with("result_") && name.ends_with(".vtu"))
+    ) || (name.starts_with("result_") && (name.ends_with(".vtu") || name.ends_with(".pvtu")))
         || (name.starts_with('.') && name.contains(".tmp"))
 }
 

@@ -202,6 +202,10 @@ pub struct Problem3d {
     pub newton_weights: Option<(f64, f64)>,
     /// why LDLᵀ was replaced by LU during the run, if it was
     pub linear_fallback: Option<String>,
+    /// the processes of the run, and the elements this one assembles
+    /// (all of them in a serial run; see `crate::parallel`)
+    pub world: crate::parallel::World,
+    pub own_elements: Vec<usize>,
 }
 
 /// Elements assembled in parallel between two in-order scatters.
@@ -378,6 +382,17 @@ impl Problem3d {
                 pos
             })
             .collect();
+        let world = crate::parallel::world();
+        let (own_elements, node_owner) = if world.size > 1 {
+            let part = crate::mesh::partition::elements(mesh, world.size);
+            let owner = crate::mesh::partition::node_owners(mesh, &part);
+            let own = (0..mesh.tets.len())
+                .filter(|&e| part[e] as usize == world.rank)
+                .collect();
+            (own, owner)
+        } else {
+            ((0..mesh.tets.len()).collect(), Vec::new())
+        };
         let volume: f64 = geometry.iter().map(|g| g.volume()).sum();
         let length_scale = volume.cbrt();
         let hm = setup.mixture.solid.hm();
@@ -396,6 +411,7 @@ impl Problem3d {
                 .collect(),
             p_cell_volumes: geometry.iter().map(|g| g.volume()).collect(),
             pressure_nodes: vertex_nodes.clone(),
+            node_owner,
         };
         let linear = crate::solver::linear::build(
             setup.controls.linear,
@@ -433,6 +449,8 @@ impl Problem3d {
             factor_rate: None,
             newton_weights: None,
             linear_fallback: None,
+            world,
+            own_elements,
         })
     }
 
@@ -461,8 +479,10 @@ impl Problem3d {
         // Fixed-size chunks computed in parallel, scattered in element
         // order: the same sums in the same order on every run. Each element
         // of a chunk writes its matrix into the problem's chunk buffer, so
-        // assembly allocates nothing per element.
-        let ne = mesh.tets.len();
+        // assembly allocates nothing per element. In an MPI run this rank
+        // assembles its own elements, and the sums are added up below.
+        let own = std::mem::take(&mut self.own_elements);
+        let ne = own.len();
         let mut buffer = std::mem::take(&mut self.element_matrices);
         if tangent && buffer.len() < CHUNK.min(ne) {
             buffer.resize(CHUNK.min(ne), LocalMatrix::zeros());
@@ -497,19 +517,19 @@ impl Problem3d {
                 })
             };
             let residuals: Vec<_> = if tangent {
-                (start..end)
-                    .into_par_iter()
+                own[start..end]
+                    .par_iter()
                     .zip(buffer[..end - start].par_iter_mut())
-                    .map(|(e, k)| element(e, Some(k)))
+                    .map(|(&e, k)| element(e, Some(k)))
                     .collect()
             } else {
-                (start..end)
-                    .into_par_iter()
-                    .map(|e| element(e, None))
+                own[start..end]
+                    .par_iter()
+                    .map(|&e| element(e, None))
                     .collect()
             };
             for (k, res) in residuals.into_iter().enumerate() {
-                let e = start + k;
+                let e = own[start + k];
                 let re = match res {
                     Ok(re) => re,
                     Err(f) => {
@@ -527,24 +547,38 @@ impl Problem3d {
             start = end;
         }
         self.element_matrices = buffer;
+        self.own_elements = own;
+        if self.world.size > 1 {
+            agree_on_elements(&mut outcome, self.world)?;
+        }
         outcome?;
         // The boundary operators (bc/): loads, fluxes, a platen's force on
         // its shared unknown (`free_residual` sums the rows that share it),
-        // follower pressures and inclined planes.
+        // follower pressures and inclined planes. Rank 0 adds them once.
         let time = crate::bc::Clock {
             t,
             load: &self.setup.load,
             curves: &self.setup.curves,
         };
-        self.operators
-            .residual(mesh, x, &time, history.dt_eff, &mut r);
-        if tangent {
+        let root = self.world.is_root();
+        if root {
+            self.operators
+                .residual(mesh, x, &time, history.dt_eff, &mut r);
+        }
+        if tangent && root {
             let symmetric = self.setup.controls.linear == LinearKind::Ldlt;
             let mut sink = FreeTangent {
                 free: &self.free,
                 matrix: &mut self.matrix,
             };
             self.operators.tangent(mesh, x, &time, symmetric, &mut sink);
+        }
+        if self.world.size > 1 {
+            let lost = |e: Error| SolveFailure::Linear(e.to_string());
+            crate::parallel::sum(&mut r).map_err(lost)?;
+            if tangent {
+                crate::parallel::sum(&mut self.matrix.values).map_err(lost)?;
+            }
         }
         self.assembly_seconds += clock.elapsed().as_secs_f64();
         Ok(r)
@@ -854,6 +888,39 @@ impl crate::bc::TangentSink for FreeTangent<'_> {
 }
 
 /// Centroid of a tetrahedron's corners (m).
+/// Agree between the ranks on an assembly's outcome: if an element failed
+/// on any rank, every rank fails with the failure of the lowest such rank.
+fn agree_on_elements(
+    outcome: &mut std::result::Result<(), SolveFailure>,
+    world: crate::parallel::World,
+) -> std::result::Result<(), SolveFailure> {
+    let lost = |e: Error| SolveFailure::Linear(e.to_string());
+    let failed = if outcome.is_err() {
+        world.rank
+    } else {
+        world.size
+    };
+    let first = crate::parallel::min(failed as f64).map_err(lost)? as usize;
+    if first == world.size {
+        return Ok(());
+    }
+    // The failing rank sends its element, the others zeros: the sum is it.
+    let mut record = [0.0; 6];
+    if first == world.rank {
+        if let Err(SolveFailure::Compaction { element, qp, j, at }) = outcome {
+            record = [*element as f64, *qp as f64, *j, at[0], at[1], at[2]];
+        }
+    }
+    crate::parallel::sum(&mut record).map_err(lost)?;
+    *outcome = Err(SolveFailure::Compaction {
+        element: record[0] as u64,
+        qp: record[1] as usize,
+        j: record[2],
+        at: [record[3], record[4], record[5]],
+    });
+    Ok(())
+}
+
 fn corner_centroid(mesh: &Mesh, t: &[usize; 10]) -> [f64; 3] {
     let c = t[..4]
         .iter()

@@ -189,9 +189,12 @@ impl StepObserver<Problem3d> for Recorder<'_, '_, '_> {
     type Error = Error;
 
     fn poll(&mut self, t: f64) -> Result<(), Error> {
-        match crate::signals::requested() {
-            Some(signal) => Err(Error::Interrupted { signal, t }),
-            None => Ok(()),
+        // In an MPI run every rank stops at the same step if any was
+        // signalled (the others would wait for it in the next assembly).
+        let local = crate::signals::requested().unwrap_or(0);
+        match crate::parallel::max(local as f64)? as i32 {
+            0 => Ok(()),
+            signal => Err(Error::Interrupted { signal, t }),
         }
     }
 

@@ -52,6 +52,9 @@ pub struct Layout {
     /// the node of each pressure unknown (global `n_u + i` is at node
     /// `pressure_nodes[i]`)
     pub pressure_nodes: Vec<usize>,
+    /// the rank that owns each node's rows in an MPI run
+    /// (`mesh::partition::node_owners`); empty: rank 0 owns all
+    pub node_owner: Vec<u32>,
 }
 
 impl Layout {

@@ -77,6 +77,7 @@ extern "C" {
         help: *const c_char,
     ) -> PetscErrorCode;
     pub fn PetscInitialized(flag: *mut PetscBool) -> PetscErrorCode;
+    pub fn PetscFinalize() -> PetscErrorCode;
     pub fn PetscErrorMessage(
         errnum: c_int,
         text: *mut *const c_char,
@@ -126,6 +127,14 @@ extern "C" {
         j: *const PetscInt,
         v: *const PetscScalar,
     ) -> PetscErrorCode;
+    /// The MPI counterpart (`i` over the local rows, `j` global columns);
+    /// like the Seq one it is a no-op on a matrix of the other type.
+    pub fn MatMPIAIJSetPreallocationCSR(
+        a: Mat,
+        i: *const PetscInt,
+        j: *const PetscInt,
+        v: *const PetscScalar,
+    ) -> PetscErrorCode;
     pub fn MatSetValues(
         a: Mat,
         m: PetscInt,
@@ -139,6 +148,9 @@ extern "C" {
     pub fn MatAssemblyEnd(a: Mat, t: c_int) -> PetscErrorCode;
     pub fn MatDestroy(a: *mut Mat) -> PetscErrorCode;
 
+    pub fn VecCreate(comm: MPI_Comm, v: *mut Vec) -> PetscErrorCode;
+    pub fn VecSetSizes(v: Vec, n: PetscInt, nn: PetscInt) -> PetscErrorCode;
+    pub fn VecSetType(v: Vec, t: *const c_char) -> PetscErrorCode;
     pub fn VecCreateSeq(comm: MPI_Comm, n: PetscInt, v: *mut Vec) -> PetscErrorCode;
     pub fn VecSetBlockSize(v: Vec, bs: PetscInt) -> PetscErrorCode;
     pub fn VecGetArray(v: Vec, a: *mut *mut PetscScalar) -> PetscErrorCode;

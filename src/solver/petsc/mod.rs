@@ -52,6 +52,7 @@
 //!   `KSPSolve` after it (counted as solve).
 
 mod ffi;
+pub mod mpi;
 mod wrap;
 
 use super::linear::{Layout, LinearSolver};
@@ -96,28 +97,46 @@ pub const ACCEPT: f64 = 1e-6;
 static INSTANCES: AtomicUsize = AtomicUsize::new(0);
 
 /// The map from the free unknowns to PETSc's rows, and the CSR pattern.
+///
+/// In an MPI run each rank owns a contiguous block of rows: its nodes'
+/// displacements (node-major, as in one process) then its free pressures,
+/// rank after rank (`[u₀ p₀ u₁ p₁ …]`). With one rank this is the order of
+/// the module docs: every node's u rows `3·node + component`, then the free
+/// pressures. The whole pattern and the whole matrix are known on every
+/// rank (the replicated state, `crate::parallel`); each gives PETSc its rows.
 struct Map {
     /// PETSc's size: 3·nodes + free pressures
     n: usize,
-    n_u: usize,
     /// PETSc row of each free unknown
     row_of: Vec<usize>,
     /// whether free unknown f is a pressure
     is_p: Vec<bool>,
+    /// whether each PETSc row is a pressure
+    row_is_p: Vec<bool>,
+    /// the PETSc row of each pressure of the Schur block, by its index there
+    p_rows: Vec<usize>,
     ptr: Vec<i32>,
     col: Vec<i32>,
     /// position in `SparseMatrix::values` of each CSR entry, or
     /// `usize::MAX` for the unit diagonal of a decoupled row
     src: Vec<usize>,
     val: Vec<f64>,
-    /// the pressure block's CSR pattern (rows and columns from 0), the
-    /// position of each entry in `val`, and the P1 mass matrix on it (m³)
+    /// the pressure block's CSR pattern (rows and columns by their index in
+    /// the Schur block), the position of each entry in `val`, and the P1
+    /// mass matrix on it (m³)
     p_ptr: Vec<i32>,
     p_col: Vec<i32>,
     p_src: Vec<usize>,
     mass: Vec<f64>,
-    /// position in `val` of each u row's diagonal
+    /// position in `val` of each u row's diagonal (`usize::MAX` for p rows)
     u_diag: Vec<usize>,
+    /// this rank's rows `rows.0 .. rows.1`, of which the first `local_u`
+    /// are displacements; its Schur block rows `p_range.0 .. p_range.1`
+    rows: (usize, usize),
+    local_u: usize,
+    p_range: (usize, usize),
+    /// this rank's nodes, in the order of its rows
+    local_nodes: Vec<usize>,
 }
 
 impl Map {
@@ -129,7 +148,6 @@ impl Map {
     /// mass over the viscosity), while selfp's diagonal approximation of
     /// `A_uu⁻¹` makes it Laplacian-like. `c` is `-schur_mass`.
     fn schur_mass(&self, s_p: f64, c: f64) -> Vec<f64> {
-        let n_u = self.n_u;
         let find = |r: usize, col: usize| -> Option<usize> {
             let (s, e) = (self.ptr[r] as usize, self.ptr[r + 1] as usize);
             self.col[s..e]
@@ -138,13 +156,14 @@ impl Map {
                 .map(|i| s + i)
         };
         let mut trace_selfp = 0.0;
-        for j in n_u..self.n {
+        for &j in &self.p_rows {
             for k in self.ptr[j] as usize..self.ptr[j + 1] as usize {
                 let i = self.col[k] as usize;
-                if i >= n_u {
+                if self.row_is_p[i] {
                     continue;
                 }
-                if let (Some(up), Some(&d)) = (find(i, j), self.u_diag.get(i)) {
+                let d = self.u_diag[i];
+                if let Some(up) = find(i, j) {
                     if d != usize::MAX && self.val[d] != 0.0 {
                         trace_selfp -= self.val[k] * self.val[up] / self.val[d];
                     }
@@ -176,23 +195,62 @@ impl Map {
             .collect()
     }
 
-    fn new(layout: &Layout, a: &SparseMatrix) -> Result<Self> {
+    fn new(layout: &Layout, a: &SparseMatrix, world: crate::parallel::World) -> Result<Self> {
         let n_u = layout.n_u;
-        let mut row_of = vec![usize::MAX; a.n];
-        let mut is_p = vec![false; a.n];
-        let mut n_p = 0;
-        let mut used = vec![false; n_u];
+        let nn = n_u / 3;
+        let size = world.size;
+        let owner = |node: usize| layout.node_owner.get(node).map_or(0, |&q| q as usize);
+        // Each rank's nodes and free pressures, in their original order.
+        let mut nodes_of = vec![0usize; size];
+        let mut node_index = vec![0usize; nn];
+        for (node, index) in node_index.iter_mut().enumerate() {
+            let q = owner(node);
+            if q >= size {
+                return Err(Error::LinearSolve(format!(
+                    "node {node} belongs to rank {q} of {size}"
+                )));
+            }
+            *index = nodes_of[q];
+            nodes_of[q] += 1;
+        }
+        let mut p_count = vec![0usize; size];
+        let mut p_index = vec![usize::MAX; a.n];
+        let p_owner = |g: usize| owner(layout.pressure_nodes[g - n_u]);
         for (f, &g) in layout.free_first.iter().enumerate() {
-            if g < n_u {
-                row_of[f] = g;
-                used[g] = true;
-            } else {
-                row_of[f] = n_u + n_p;
-                is_p[f] = true;
-                n_p += 1;
+            if g >= n_u {
+                let q = p_owner(g);
+                p_index[f] = p_count[q];
+                p_count[q] += 1;
             }
         }
-        let n = n_u + n_p;
+        let (mut base, mut p_base) = (vec![0usize; size + 1], vec![0usize; size + 1]);
+        for q in 0..size {
+            base[q + 1] = base[q] + 3 * nodes_of[q] + p_count[q];
+            p_base[q + 1] = p_base[q] + p_count[q];
+        }
+        let n = base[size];
+        let u_row = |node: usize, c: usize| base[owner(node)] + 3 * node_index[node] + c;
+        let mut row_of = vec![usize::MAX; a.n];
+        let mut is_p = vec![false; a.n];
+        let mut row_is_p = vec![false; n];
+        let mut p_rows = vec![0usize; p_base[size]];
+        let mut p_sub = vec![usize::MAX; n];
+        let mut used = vec![false; n];
+        for (f, &g) in layout.free_first.iter().enumerate() {
+            let r = if g < n_u {
+                u_row(g / 3, g % 3)
+            } else {
+                let q = p_owner(g);
+                let r = base[q] + 3 * nodes_of[q] + p_index[f];
+                is_p[f] = true;
+                row_is_p[r] = true;
+                p_sub[r] = p_base[q] + p_index[f];
+                p_rows[p_sub[r]] = r;
+                r
+            };
+            row_of[f] = r;
+            used[r] = true;
+        }
         if n > i32::MAX as usize || a.nnz() + n_u > i32::MAX as usize {
             return Err(Error::LinearSolve(format!(
                 "{n} unknowns, {} nonzeros: too many for PETSc's 32-bit indices",
@@ -200,16 +258,17 @@ impl Map {
             )));
         }
         // Counting sort of the CSC entries by PETSc row; within a row the
-        // columns are then sorted (PETSc's AIJ keeps them sorted).
+        // columns are then sorted (PETSc's AIJ keeps them sorted). A u row
+        // of no free unknown is a decoupled unit row.
         let mut count = vec![0usize; n + 1];
         for j in 0..a.n {
             for k in a.col_ptr[j]..a.col_ptr[j + 1] {
                 count[row_of[a.row_idx[k]] + 1] += 1;
             }
         }
-        for g in 0..n_u {
-            if !used[g] {
-                count[g + 1] += 1;
+        for r in 0..n {
+            if !used[r] {
+                count[r + 1] += 1;
             }
         }
         for r in 0..n {
@@ -227,10 +286,10 @@ impl Map {
                 next[r] += 1;
             }
         }
-        for g in 0..n_u {
-            if !used[g] {
-                col[next[g]] = g as i32;
-                next[g] += 1;
+        for r in 0..n {
+            if !used[r] {
+                col[next[r]] = r as i32;
+                next[r] += 1;
             }
         }
         for r in 0..n {
@@ -251,14 +310,25 @@ impl Map {
             let (s, e) = (ptr[r] as usize, ptr[r + 1] as usize);
             col[s..e].binary_search(&(c as i32)).ok().map(|i| s + i)
         };
-        let u_diag: Vec<usize> = (0..n_u).map(|r| find(r, r).unwrap_or(usize::MAX)).collect();
-        let (mut p_ptr, mut p_col, mut p_src) = (vec![0i32], Vec::new(), Vec::new());
-        for r in n_u..n {
-            for k in ptr[r] as usize..ptr[r + 1] as usize {
-                if col[k] as usize >= n_u {
-                    p_col.push(col[k] - n_u as i32);
-                    p_src.push(k);
+        let u_diag: Vec<usize> = (0..n)
+            .map(|r| {
+                if row_is_p[r] {
+                    usize::MAX
+                } else {
+                    find(r, r).unwrap_or(usize::MAX)
                 }
+            })
+            .collect();
+        let (mut p_ptr, mut p_col, mut p_src) = (vec![0i32], Vec::new(), Vec::new());
+        for &r in &p_rows {
+            let mut row: Vec<(i32, usize)> = (ptr[r] as usize..ptr[r + 1] as usize)
+                .filter(|&k| row_is_p[col[k] as usize])
+                .map(|k| (p_sub[col[k] as usize] as i32, k))
+                .collect();
+            row.sort_unstable_by_key(|&(c, _)| c);
+            for (c, k) in row {
+                p_col.push(c);
+                p_src.push(k);
             }
             p_ptr.push(p_col.len() as i32);
         }
@@ -267,7 +337,7 @@ impl Map {
         let mut p_of = std::collections::HashMap::new();
         for (f, &g) in layout.free_first.iter().enumerate() {
             if g >= n_u {
-                p_of.insert(g, row_of[f] - n_u);
+                p_of.insert(g, p_sub[row_of[f]]);
             }
         }
         let mut mass = vec![0.0; p_col.len()];
@@ -287,11 +357,14 @@ impl Map {
                 }
             }
         }
+        let me = world.rank;
+        let local_nodes = (0..nn).filter(|&node| owner(node) == me).collect();
         Ok(Self {
             n,
-            n_u,
             row_of,
             is_p,
+            row_is_p,
+            p_rows,
             ptr,
             col,
             src,
@@ -301,7 +374,16 @@ impl Map {
             p_src,
             mass,
             u_diag,
+            rows: (base[me], base[me + 1]),
+            local_u: 3 * nodes_of[me],
+            p_range: (p_base[me], p_base[me + 1]),
+            local_nodes,
         })
+    }
+
+    /// The Schur block's size.
+    fn n_p(&self) -> usize {
+        self.p_rows.len()
     }
 }
 
@@ -337,6 +419,8 @@ pub struct PetscKrylov {
     /// the forcing term of the next solve
     eta: Option<f64>,
     stats: LinearStats,
+    /// the processes the rows are split between
+    world: crate::parallel::World,
 }
 
 // SAFETY: the PETSc handles are only used with the process-wide PETSc lock
@@ -364,17 +448,23 @@ impl PetscKrylov {
             forcing: false,
             eta: None,
             stats: LinearStats::default(),
+            world: crate::parallel::world(),
         })
     }
 
     fn create(&mut self, g: &Guard, map: &Map) -> Result<Objects> {
-        let a = Matrix::seq_aij(g, map.n, &map.ptr, &map.col, &map.val)?;
-        let b = Vector::seq(g, map.n)?;
-        let x = Vector::seq(g, map.n)?;
-        let is_u = IndexSet::range(g, 0, map.n_u, 3)?;
-        let is_p = IndexSet::range(g, map.n_u, map.n - map.n_u, 1)?;
-        let coords: Vec<f64> = self.layout.coordinates.iter().flatten().copied().collect();
-        let near_null = NullSpace::rigid_body(g, &coords)?;
+        let (lo, hi) = map.rows;
+        let a = Matrix::aij(g, map.n, map.rows, &map.ptr, &map.col, &map.val)?;
+        let b = Vector::new(g, hi - lo, map.n)?;
+        let x = Vector::new(g, hi - lo, map.n)?;
+        let is_u = IndexSet::range(g, lo, map.local_u, 3)?;
+        let is_p = IndexSet::range(g, lo + map.local_u, hi - lo - map.local_u, 1)?;
+        let coords: Vec<f64> = map
+            .local_nodes
+            .iter()
+            .flat_map(|&node| self.layout.coordinates[node])
+            .collect();
+        let near_null = NullSpace::rigid_body(g, &coords, 3 * self.layout.coordinates.len())?;
         // PCFIELDSPLIT gives the u block the near-null space composed on its IS.
         let key = wrap::cstring("nearnullspace")?;
         petsc!(PetscObjectCompose(is_u.0, key.as_ptr(), near_null.0))?;
@@ -400,7 +490,7 @@ impl PetscKrylov {
             wrap::option_real(g, &self.prefix, "-eisenstat_walker")?.unwrap_or(1.0) != 0.0;
         let schur = if self.schur_mass > 0.0 {
             let v = map.schur_mass(self.scale.1, self.schur_mass);
-            let m = Matrix::seq_aij(g, map.n - map.n_u, &map.p_ptr, &map.p_col, &v)?;
+            let m = Matrix::aij(g, map.n_p(), map.p_range, &map.p_ptr, &map.p_col, &v)?;
             petsc!(PCFieldSplitSetSchurPre(
                 pc,
                 ffi::PC_FIELDSPLIT_SCHUR_PRE_USER,
@@ -455,7 +545,7 @@ impl LinearSolver for PetscKrylov {
         let clock = std::time::Instant::now();
         let g = wrap::lock()?;
         if self.map.is_none() {
-            self.map = Some(Map::new(&self.layout, a)?);
+            self.map = Some(Map::new(&self.layout, a, self.world)?);
         }
         let map = self.map.as_mut().expect("set above");
         // One scale per field: 1/sqrt(mean |a_ii|).
@@ -501,10 +591,10 @@ impl LinearSolver for PetscKrylov {
             self.objects = Some(o?);
         } else {
             let o = self.objects.as_mut().expect("checked");
-            o.a.set_values(&g, &map.ptr, &map.col, &map.val)?;
+            o.a.set_values(&g, map.rows, &map.ptr, &map.col, &map.val)?;
             if let Some(m) = o.schur.as_mut() {
                 let v = map.schur_mass(self.scale.1, self.schur_mass);
-                m.set_values(&g, &map.p_ptr, &map.p_col, &v)?;
+                m.set_values(&g, map.p_range, &map.p_ptr, &map.p_col, &v)?;
             }
             self.map = Some(map);
             // New values: the next setup rebuilds the preconditioner.
@@ -533,8 +623,9 @@ impl LinearSolver for PetscKrylov {
         for (f, &r) in map.row_of.iter().enumerate() {
             b_scaled[r] = b[f] * sf(map.is_p[f]);
         }
-        o.b.with_values(&g, |v| v.copy_from_slice(&b_scaled), n)?;
-        o.x.with_values(&g, |v| v.fill(0.0), n)?;
+        let (lo, hi) = map.rows;
+        o.b.with_values(&g, |v| v.copy_from_slice(&b_scaled[lo..hi]), hi - lo)?;
+        o.x.with_values(&g, |v| v.fill(0.0), hi - lo)?;
         // Newton's forcing term, when it sets one, is this solve's rtol.
         let eta = if self.forcing { self.eta } else { None };
         if let Some(eta) = eta {
@@ -561,8 +652,12 @@ impl LinearSolver for PetscKrylov {
                 eta.unwrap_or(f64::NAN)
             );
         }
-        let x_scaled = o.x.with_values(&g, |v| v.to_vec(), n)?;
+        // Every rank gets the whole solution (the replicated state): its
+        // own rows, zeros elsewhere, summed over the ranks.
+        let mut x_scaled = vec![0.0; n];
+        o.x.with_values(&g, |v| x_scaled[lo..hi].copy_from_slice(v), hi - lo)?;
         drop(g);
+        crate::parallel::sum(&mut x_scaled)?;
         let x: Vec<f64> = map
             .row_of
             .iter()

@@ -203,27 +203,58 @@ handle!(NullSpace, MatNullSpace, MatNullSpaceDestroy);
 handle!(Krylov, KSP, KSPDestroy);
 
 impl Matrix {
-    /// A sequential AIJ matrix from CSR arrays (copied; columns sorted in
-    /// each row), size `n × n`.
-    pub fn seq_aij(g: &Guard, n: usize, ptr: &[i32], col: &[i32], val: &[f64]) -> Result<Self> {
+    /// An AIJ matrix of global size `n × n` from the CSR arrays of this
+    /// rank's rows `rows.0 .. rows.1` (copied; global columns, sorted in
+    /// each row): sequential with one process, MPI with several.
+    pub fn aij(
+        g: &Guard,
+        n: usize,
+        rows: (usize, usize),
+        ptr: &[i32],
+        col: &[i32],
+        val: &[f64],
+    ) -> Result<Self> {
         let mut m = Matrix(std::ptr::null_mut());
-        let n = n as ffi::PetscInt;
-        let ty = cstring("seqaij")?;
+        let local = (rows.1 - rows.0) as ffi::PetscInt;
+        let ty = cstring("aij")?;
         petsc!(MatCreate(comm(g), &mut m.0))?;
-        petsc!(MatSetSizes(m.0, n, n, n, n))?;
+        petsc!(MatSetSizes(
+            m.0,
+            local,
+            local,
+            n as ffi::PetscInt,
+            n as ffi::PetscInt
+        ))?;
         petsc!(MatSetType(m.0, ty.as_ptr()))?;
+        let (a, b) = (ptr[rows.0] as usize, ptr[rows.1] as usize);
+        let local_ptr: Vec<i32> = ptr[rows.0..=rows.1].iter().map(|&p| p - a as i32).collect();
+        // Each is a no-op on the other type (PETSc's "try method").
         petsc!(MatSeqAIJSetPreallocationCSR(
             m.0,
-            ptr.as_ptr(),
-            col.as_ptr(),
-            val.as_ptr()
+            local_ptr.as_ptr(),
+            col[a..b].as_ptr(),
+            val[a..b].as_ptr()
+        ))?;
+        petsc!(MatMPIAIJSetPreallocationCSR(
+            m.0,
+            local_ptr.as_ptr(),
+            col[a..b].as_ptr(),
+            val[a..b].as_ptr()
         ))?;
         Ok(m)
     }
 
-    /// Overwrite the values of the pattern it was created with, row by row.
-    pub fn set_values(&mut self, _: &Guard, ptr: &[i32], col: &[i32], val: &[f64]) -> Result<()> {
-        for r in 0..ptr.len() - 1 {
+    /// Overwrite the values of this rank's rows (`rows`) of the pattern it
+    /// was created with, row by row.
+    pub fn set_values(
+        &mut self,
+        _: &Guard,
+        rows: (usize, usize),
+        ptr: &[i32],
+        col: &[i32],
+        val: &[f64],
+    ) -> Result<()> {
+        for r in rows.0..rows.1 {
             let (a, b) = (ptr[r] as usize, ptr[r + 1] as usize);
             let row = r as ffi::PetscInt;
             petsc!(MatSetValues(
@@ -242,13 +273,22 @@ impl Matrix {
 }
 
 impl Vector {
-    pub fn seq(g: &Guard, n: usize) -> Result<Self> {
+    /// A vector of global size `global` with `local` entries on this rank
+    /// (sequential with one process, MPI with several).
+    pub fn new(g: &Guard, local: usize, global: usize) -> Result<Self> {
         let mut v = Vector(std::ptr::null_mut());
-        petsc!(VecCreateSeq(comm(g), n as ffi::PetscInt, &mut v.0))?;
+        let ty = cstring("standard")?;
+        petsc!(VecCreate(comm(g), &mut v.0))?;
+        petsc!(VecSetSizes(
+            v.0,
+            local as ffi::PetscInt,
+            global as ffi::PetscInt
+        ))?;
+        petsc!(VecSetType(v.0, ty.as_ptr()))?;
         Ok(v)
     }
 
-    /// Run `f` on the vector's values (VecGetArray … VecRestoreArray).
+    /// Run `f` on this rank's `n` values (VecGetArray … VecRestoreArray).
     pub fn with_values<R>(
         &mut self,
         _: &Guard,
@@ -257,7 +297,7 @@ impl Vector {
     ) -> Result<R> {
         let mut p: *mut f64 = std::ptr::null_mut();
         petsc!(VecGetArray(self.0, &mut p))?;
-        // SAFETY: a sequential vector of length n owns n contiguous values.
+        // SAFETY: the vector holds n contiguous local values.
         let r = f(unsafe { std::slice::from_raw_parts_mut(p, n) });
         petsc!(VecRestoreArray(self.0, &mut p))?;
         Ok(r)
@@ -283,10 +323,10 @@ impl IndexSet {
 }
 
 impl NullSpace {
-    /// The six rigid-body modes of the points `coords` (x, y, z per point),
-    /// orthonormalized by PETSc.
-    pub fn rigid_body(g: &Guard, coords: &[f64]) -> Result<Self> {
-        let mut v = Vector::seq(g, coords.len())?;
+    /// The six rigid-body modes of this rank's points `coords` (x, y, z
+    /// per point) of `global` coordinates in all, orthonormalized by PETSc.
+    pub fn rigid_body(g: &Guard, coords: &[f64], global: usize) -> Result<Self> {
+        let mut v = Vector::new(g, coords.len(), global)?;
         petsc!(VecSetBlockSize(v.0, 3))?;
         v.with_values(g, |x| x.copy_from_slice(coords), coords.len())?;
         let mut sp = NullSpace(std::ptr::null_mut());

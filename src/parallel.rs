@@ -1,0 +1,185 @@
+//! The processes of a run: one, or several started by `mpirun` (issue 10,
+//! item 5).
+//!
+//! DESIGN
+//! - What is split between the processes: the elements (each rank
+//!   assembles the residual and tangent of its part, `mesh::partition`),
+//!   PETSc's matrix, vectors, preconditioner and Krylov iterations (each
+//!   rank owns a contiguous block of rows), and the VTK output (each rank
+//!   writes the piece of its elements, rank 0 the `.pvtu` that joins them).
+//! - What is replicated: the mesh, the state vectors, the time stepping and
+//!   Newton's decisions. Each rank's element sums are added up on every
+//!   rank (an allreduce of the residual, and of the tangent's values when
+//!   one is assembled), so every rank holds the same numbers and takes the
+//!   same steps without further messages. That costs an allreduce of the
+//!   whole matrix per tangent instead of an exchange of the interface rows
+//!   alone, and every rank keeps the whole mesh and matrix: it scales the
+//!   work (assembly and the Krylov solve), not the memory of one rank. A
+//!   distributed state with ghost exchange is the next step (README).
+//! - Every decision that could differ between ranks is agreed on
+//!   collectively: an element failure anywhere fails the assembly on all
+//!   ranks (with that element's data), an interrupt on any rank stops all
+//!   of them at the same step, and a file one rank could not write fails
+//!   the output on all of them. A rank that went on alone would wait
+//!   forever in the next collective call.
+//! - MPI itself comes with PETSc (`--features petsc`): `PetscInitialize`
+//!   initializes it. A build without it refuses to start under `mpirun`
+//!   rather than run N copies of the same serial job into one folder.
+
+use crate::error::{Error, Result};
+use std::sync::OnceLock;
+
+/// This process's place among the run's processes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct World {
+    pub rank: usize,
+    pub size: usize,
+}
+
+impl World {
+    pub const SERIAL: World = World { rank: 0, size: 1 };
+
+    pub fn is_root(&self) -> bool {
+        self.rank == 0
+    }
+}
+
+static WORLD: OnceLock<World> = OnceLock::new();
+
+/// How many processes the launcher started, from the environment it sets
+/// (OpenMPI's `mpirun`, MPICH's Hydra, PMIx launchers such as srun).
+pub fn launched_size() -> usize {
+    ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE"]
+        .iter()
+        .find_map(|v| std::env::var(v).ok()?.trim().parse().ok())
+        .unwrap_or(1)
+}
+
+/// Join the run's processes (initializing MPI through PETSc when a
+/// launcher started more than one); call once, before any work.
+pub fn init() -> Result<World> {
+    if let Some(w) = WORLD.get() {
+        return Ok(*w);
+    }
+    let launched = launched_size();
+    let world = if launched > 1 {
+        connect(launched)?
+    } else {
+        World::SERIAL
+    };
+    Ok(*WORLD.get_or_init(|| world))
+}
+
+#[cfg(feature = "petsc")]
+fn connect(_launched: usize) -> Result<World> {
+    let (rank, size) = crate::solver::petsc::mpi::rank_and_size()?;
+    Ok(World { rank, size })
+}
+
+#[cfg(not(feature = "petsc"))]
+fn connect(launched: usize) -> Result<World> {
+    Err(Error::Usage {
+        argument: "mpirun".into(),
+        message: format!(
+            "started with {launched} processes, but this build has no MPI: \
+             build with `cargo build --release --features petsc` (PETSc brings MPI), \
+             or run one process"
+        ),
+    })
+}
+
+/// Leave an MPI run (finalize MPI); a no-op in a serial run. Call it last.
+pub fn finish() {
+    #[cfg(feature = "petsc")]
+    if world().size > 1 {
+        if let Err(e) = crate::solver::petsc::mpi::finalize() {
+            eprintln!("warning: {e}");
+        }
+    }
+}
+
+/// The processes of this run (one unless [`init`] joined an MPI run).
+pub fn world() -> World {
+    WORLD.get().copied().unwrap_or(World::SERIAL)
+}
+
+/// Replace `values` by their sum over the ranks (the same on every rank).
+pub fn sum(values: &mut [f64]) -> Result<()> {
+    if world().size == 1 || values.is_empty() {
+        return Ok(());
+    }
+    reduce(values, Op::Sum)
+}
+
+/// The largest of `value` over the ranks.
+pub fn max(value: f64) -> Result<f64> {
+    let mut v = [value];
+    if world().size > 1 {
+        reduce(&mut v, Op::Max)?;
+    }
+    Ok(v[0])
+}
+
+/// The smallest of `value` over the ranks.
+pub fn min(value: f64) -> Result<f64> {
+    let mut v = [value];
+    if world().size > 1 {
+        reduce(&mut v, Op::Min)?;
+    }
+    Ok(v[0])
+}
+
+/// Agree on an outcome every rank computed: if any rank failed, every rank
+/// returns the failure of the lowest such rank, as text (ranks cannot send
+/// typed errors); `what` names the step for the message.
+pub fn agree(outcome: Result<()>, what: &str) -> Result<()> {
+    let w = world();
+    if w.size == 1 {
+        return outcome;
+    }
+    let failed = if outcome.is_err() { w.rank } else { w.size };
+    let first = min(failed as f64)? as usize;
+    if first == w.size {
+        return Ok(());
+    }
+    if first == w.rank {
+        return outcome;
+    }
+    Err(Error::Parallel(format!(
+        "{what} failed on rank {first} (its error is printed there)"
+    )))
+}
+
+#[derive(Clone, Copy)]
+pub(crate) enum Op {
+    Sum,
+    Max,
+    Min,
+}
+
+#[cfg(feature = "petsc")]
+fn reduce(values: &mut [f64], op: Op) -> Result<()> {
+    crate::solver::petsc::mpi::allreduce(values, op)
+}
+
+#[cfg(not(feature = "petsc"))]
+fn reduce(_values: &mut [f64], _op: Op) -> Result<()> {
+    // `init` cannot make a world of several ranks without MPI.
+    unreachable!("a world of several ranks needs the petsc feature")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_process_reduces_to_itself() {
+        let mut v = [1.0, -2.0];
+        sum(&mut v).unwrap();
+        assert_eq!(v, [1.0, -2.0]);
+        assert_eq!(max(3.0).unwrap(), 3.0);
+        assert_eq!(min(3.0).unwrap(), 3.0);
+        assert!(agree(Ok(()), "x").is_ok());
+        assert!(agree(Err(Error::Parallel("no".into())), "x").is_err());
+    }
+}
