@@ -122,11 +122,11 @@ fn overrides(set: &[String]) -> Result<Vec<(String, String)>> {
 pub fn run(cli: Cli) -> Result<()> {
     // Under mpirun only rank 0 talks; the others run quietly beside it.
     let world = crate::parallel::init()?;
-    if world.size > 1 && !matches!(cli.command, Command::Run { .. }) {
+    if world.size > 1 && !matches!(cli.command, Command::Run { .. } | Command::Bench3d { .. }) {
         return Err(Error::Usage {
             argument: "mpirun".into(),
-            message: "only `biphasic run` of a 3D case runs in several processes; \
-                      start the others without mpirun"
+            message: "only `biphasic run` of a 3D case and `biphasic bench-3d` run in \
+                      several processes; start the others without mpirun"
                 .into(),
         });
     }

@@ -176,16 +176,31 @@ pub fn bench(path: &Path, repeat: usize, set: &[(String, String)]) -> Result<()>
 pub const BENCH_3D_TIMES: [f64; 6] = [1.0, 5.0, 10.0, 20.0, 50.0, 100.0];
 
 pub fn bench_3d(mesh: Option<&Path>, set: &[(String, String)]) -> Result<()> {
+    // Under mpirun every rank runs the 3D solve with the others (and the
+    // cheap 1D reference alone); rank 0 prints.
+    let world = crate::parallel::world();
+    macro_rules! say {
+        ($($t:tt)*) => {
+            if world.is_root() {
+                println!($($t)*)
+            }
+        };
+    }
     let case3 = Path::new("cases/paper/cylinder_confined.toml");
     let case1 = Path::new("cases/paper/confined_1d.toml");
     let times = format!("[{}]", BENCH_3D_TIMES.map(|t| format!("{t:.1}")).join(", "));
-    println!(
-        "biphasic bench-3d: {} on {}, {} threads",
+    say!(
+        "biphasic bench-3d: {} on {}, {}{} threads",
         case3.display(),
         mesh.map_or("the case's mesh".into(), |m| m.display().to_string()),
+        if world.size > 1 {
+            format!("{} MPI processes × ", world.size)
+        } else {
+            String::new()
+        },
         rayon::current_num_threads()
     );
-    println!(
+    say!(
         "errors against the 1D column (641 nodes, rtol 1e-8): u_top relative to the 1D value, the outflow\n\
          to max(|Q|, 1% of its peak), p(0) and psc(0) to max(|.|, 1% of the load); J(0) and <f> absolute"
     );
@@ -199,6 +214,15 @@ pub fn bench_3d(mesh: Option<&Path>, set: &[(String, String)]) -> Result<()> {
         o.push(("output.times".into(), times.clone()));
         let loaded = case::load(case3, &o)?;
         let setup = loaded.case.setup_3d(case3)?;
+        if world.size > 1 && setup.controls.linear != crate::solver::sparse::LinearKind::Petsc {
+            return Err(Error::Argument {
+                argument: "--set solver.linear".into(),
+                message: format!(
+                    "an MPI run ({} processes) needs \"petsc\": the direct solvers run in one process",
+                    world.size
+                ),
+            });
+        }
         let mut pb = crate::physics::Problem3d::new(setup)?;
         let run = crate::physics::stepping::run(&mut pb, &mut |_, _, _, _| Ok(()), &mut |_, _| {});
         if let Some(e) = run.failure {
@@ -224,15 +248,22 @@ pub fn bench_3d(mesh: Option<&Path>, set: &[(String, String)]) -> Result<()> {
             return Err(e);
         }
         let s = &run.stats;
-        println!(
-            "\n{flow}: {} unknowns, {} steps ({} rejected), {} Newton, {} factorizations{}, {} Krylov iterations; assembly {:.1} s, factor {:.1} s, solve {:.1} s, wall {:.1} s, peak {:.0} MiB{}",
+        say!(
+            "\n{flow}: {} unknowns, {} steps ({} rejected), {} Newton, {} factorizations{}, {} Krylov iterations; assembly {:.1} s, factor {:.1} s, solve {:.1} s, wall {:.1} s, peak {:.0} MiB{}{}",
             pb.n, s.steps, s.rejected_steps, s.newton_iterations, s.factorizations, factor_size(pb.linear.stats()), s.krylov_iterations, s.assembly_seconds, s.factor_seconds, s.solve_seconds, run.wall_seconds,
             crate::app::run3d::peak_memory_mib().unwrap_or(f64::NAN),
+            if world.size > 1 { " (rank 0)" } else { "" },
             pb.linear_fallback.as_ref().map_or(String::new(), |w| format!("\n  linear solver fell back to LU: {w}"))
         );
-        println!(
+        say!(
             "{:>7} {:>9} {:>9} {:>9} {:>9} {:>10} {:>10}",
-            "t (s)", "u_top", "outflow", "p(0)", "psc(0)", "J(0)", "<f>"
+            "t (s)",
+            "u_top",
+            "outflow",
+            "p(0)",
+            "psc(0)",
+            "J(0)",
+            "<f>"
         );
         let peak = r1
             .history
@@ -275,7 +306,7 @@ pub fn bench_3d(mesh: Option<&Path>, set: &[(String, String)]) -> Result<()> {
                 *w = w.max(v.abs());
             }
             let pc = |v: f64| format!("{:+.3}%", 100.0 * v);
-            println!(
+            say!(
                 "{t:>7} {:>9} {:>9} {:>9} {:>9} {:>+10.2e} {:>+10.2e}",
                 pc(e[0]),
                 pc(e[1]),
@@ -286,7 +317,7 @@ pub fn bench_3d(mesh: Option<&Path>, set: &[(String, String)]) -> Result<()> {
             );
         }
         let pc = |v: f64| format!("{:.3}%", 100.0 * v);
-        println!(
+        say!(
             "{:>7} {:>9} {:>9} {:>9} {:>9} {:>10.2e} {:>10.2e}",
             "worst",
             pc(worst[0]),

@@ -242,6 +242,80 @@ mod tests {
         let c = solve(&mut Line, &mut x, &slow, true, &mut log).unwrap();
         assert_eq!(c.iterations, 2);
     }
+
+    /// f(x) = x − 1 with an exact tangent and an inexact solve that leaves
+    /// 600 η of the correction undone: at η = 1e-3 an iteration contracts
+    /// the residual by only 0.6, however fresh the tangent.
+    struct Loose {
+        eta: f64,
+        factorizations: usize,
+    }
+
+    impl NewtonSystem for Loose {
+        type Error = ();
+        fn assemble(&mut self, x: &[f64], _: bool) -> Result<Vec<f64>, ()> {
+            Ok(vec![x[0] - 1.0])
+        }
+        fn norms(&self, r: &[f64]) -> (f64, f64) {
+            (r[0].abs(), 0.0)
+        }
+        fn inexact(&self) -> bool {
+            true
+        }
+        fn set_forcing(&mut self, eta: f64) {
+            self.eta = eta;
+        }
+        fn factor(&mut self) -> Result<(), String> {
+            self.factorizations += 1;
+            Ok(())
+        }
+        fn solve(&mut self, r: &[f64]) -> Result<Vec<f64>, String> {
+            Ok(vec![-r[0] * (1.0 - 600.0 * self.eta)])
+        }
+        fn fall_back(&mut self, _: &str) -> Result<(), ()> {
+            Err(())
+        }
+        fn step(&self, x: &mut [f64], base: &[f64], dx: &[f64], alpha: f64) {
+            x[0] = base[0] + alpha * dx[0];
+        }
+        fn weighted(&self, _: &[f64]) -> Option<f64> {
+            None
+        }
+        fn has_weights(&self) -> bool {
+            false
+        }
+        fn discard_factorization(&mut self) {}
+        fn shorter_may_help(&self, _: &()) -> bool {
+            false
+        }
+        fn no_convergence(&self, _: Vec<(f64, f64)>) {}
+    }
+
+    #[test]
+    fn a_loose_solve_with_a_fresh_tangent_tightens_the_forcing_term() {
+        let controls = NewtonControls {
+            tol: 1e-10,
+            max_iterations: 20,
+            modified: true,
+            correction_limit: 0.1,
+            forcing: Forcing::default(),
+            rate: None,
+        };
+        let mut sys = Loose {
+            eta: 0.0,
+            factorizations: 0,
+        };
+        let mut x = vec![2.0];
+        let c = solve(&mut sys, &mut x, &controls, false, &mut Vec::new())
+            .expect("converges once the forcing term is tightened");
+        // The first iteration (η = 1e-3) contracts by 0.6 with a fresh
+        // tangent: η drops to 1e-4 (contraction 0.06) and the tangent is
+        // kept. Refactoring instead, as for a stale tangent, would leave η
+        // where it was (EW's term is at its cap) and never converge.
+        assert_eq!(sys.factorizations, 1);
+        assert!(c.iterations <= 10, "{} iterations", c.iterations);
+        assert!((x[0] - 1.0).abs() < 1e-10);
+    }
 }
 
 /// What Newton needs of a system.
@@ -334,6 +408,9 @@ pub fn solve<S: NewtonSystem>(
     let mut measured_rate: Option<f64> = None;
     // the last full correction with the factorization in use
     let mut last_full: Option<f64> = None;
+    // The largest forcing term left: lowered 10× whenever an inexact
+    // iteration with a fresh tangent did not contract (see below).
+    let mut eta_cap = f64::INFINITY;
     for it in 0..=c.max_iterations {
         let (nu, np) = sys.norms(&r);
         log.push((nu, np));
@@ -351,6 +428,7 @@ pub fn solve<S: NewtonSystem>(
         if it == c.max_iterations {
             break;
         }
+        let fresh = need_tangent;
         if need_tangent {
             if let Err(e) = sys.factor() {
                 sys.fall_back(&e)?;
@@ -363,7 +441,9 @@ pub fn solve<S: NewtonSystem>(
         if sys.inexact() {
             let eta = c
                 .forcing
-                .term(merit, last_forcing, c.tol, correction, c.correction_limit);
+                .term(merit, last_forcing, c.tol, correction, c.correction_limit)
+                .min(eta_cap)
+                .max(c.forcing.min);
             sys.set_forcing(eta);
             last_forcing = Some((eta, merit));
         }
@@ -417,7 +497,18 @@ pub fn solve<S: NewtonSystem>(
             // A slow contraction means the kept tangent is stale; not so
             // of a residual already at tolerance, which is round-off
             // (iterations then go on for the correction test alone).
-            need_tangent = new_merit > 0.5 * merit && merit > c.tol;
+            let slow = new_merit > 0.5 * merit && merit > c.tol;
+            // With a tangent just factored, an inexact solve is what was
+            // too loose: the Krylov solver's 2-norm fell by 1/η while
+            // Newton's max-norm did not halve (its largest entries sit
+            // where the preconditioner is weakest: at the rank interface
+            // of an MPI run, 13 refactorizations in one step on the 29k
+            // mesh). Tighten the forcing term, keep the tangent.
+            let loose = slow && fresh && sys.inexact();
+            if loose {
+                eta_cap = last_forcing.map_or(c.forcing.max, |(eta, _)| eta) / 10.0;
+            }
+            need_tangent = slow && !loose;
             if need_tangent {
                 r = sys.assemble(x, true)?;
             }

@@ -22,6 +22,15 @@
 //!   unknown stays in its first node's row: there the rigid modes are
 //!   slightly wrong (the shared unknown moves a whole face), which AMG
 //!   tolerates as a *near* null space.
+//! - MPI (`mpirun -n N`, `crate::parallel`). The rows are split by the
+//!   rank that owns each node (`Layout::node_owner`): rank by rank, its
+//!   nodes' u rows then its free pressures, `[u₀ p₀ u₁ p₁ …]`, so each
+//!   rank's rows are contiguous as PETSc's MPIAIJ needs, and its field
+//!   split index sets, near-null-space coordinates and Schur mass rows are
+//!   its share of the same. With one rank this is the order above. Every
+//!   rank holds the whole assembled matrix (the replicated state), hands
+//!   PETSc its rows only, and gets the whole solution back (an allreduce
+//!   of each rank's rows).
 //! - Scaling. In SI units the u and p blocks differ by ~1e20, so the system
 //!   is scaled symmetrically, `S A S` with `S = diag(s_u I, s_p I)` and
 //!   `s = 1/sqrt(mean |a_ii|)` over each field. One factor per field, not
