@@ -226,3 +226,53 @@ def test_relaxation_needs_both_runs(relaxation_dirs, tmp_path):
     d3, _ = relaxation_dirs
     with pytest.raises(SystemExit):
         figures.main(["--relaxation-3d", str(d3), "-o", str(tmp_path)])
+
+
+def test_an_mpi_run_reads_renders_and_matches_one_process(runs_1d_3d, tmp_path):
+    """`mpirun -n 2` of the same 3D run: pyvista reads each .pvtu as one
+    mesh with every element, render.py and compare_1d_3d.py take its
+    result.pvd unchanged, and the fields are those of one process.
+    Skipped where there is no mpirun or the binary was built without the
+    petsc feature (then it refuses mpirun with a usage error)."""
+    import os
+    import shutil
+    import subprocess
+
+    import conftest
+    import pyvista as pv
+
+    if shutil.which("mpirun") is None:
+        pytest.skip("no mpirun")
+    d3, d1 = runs_1d_3d
+    out = tmp_path / "mpi"
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    args = ["--set", "time.t_end=20.0", "--set", "output.times=[10.0, 20.0]",
+            "--set", 'mesh.file="../../meshes/cylinder_coarse.msh"', "--set", "time.rtol=1e-3",
+            "--set", 'solver.linear="petsc"']
+    p = subprocess.run(["timeout", "300", "mpirun", "-n", "2", "--oversubscribe", str(conftest.binary()),
+                        "run", "cases/paper/cylinder_confined.toml", "--out", str(out), "-q", *args],
+                       cwd=conftest.ROOT, env=env, capture_output=True, text=True)
+    if p.returncode == 2 and "has no MPI" in p.stderr:
+        pytest.skip("the binary was built without the petsc feature")
+    assert p.returncode == 0, p.stderr
+    entries = results.pvd_entries(out / "result.pvd")
+    serial = results.pvd_entries(d3 / "result.pvd")
+    assert [round(t, 6) for t, _ in entries] == [10.0, 20.0]
+    for (_, pvtu), (_, vtu) in zip(entries, serial):
+        assert pvtu.suffix == ".pvtu"
+        a, b = pv.read(pvtu), pv.read(vtu)
+        assert a.n_cells == b.n_cells
+        # The pieces repeat the interface nodes; the fields' ranges are the
+        # run's. One process ran LDLᵀ, this one PETSc, at rtol 1e-3: each
+        # stops Newton within 1e-4 of the values (0.1 error weights), so
+        # 1e-3 of the range leaves room for another step sequence; a lost
+        # piece shows in the cell count, a wrong field by far more.
+        for name in ("displacement", "pressure", "J"):
+            va, vb = np.asarray(a[name]), np.asarray(b[name])
+            scale = np.abs(vb).max()
+            assert abs(np.abs(va).max() - scale) < 1e-3 * scale, name
+            assert abs(va.min() - vb.min()) < 1e-3 * scale, name
+    assert_not_blank(render.render(out / "result.pvd", "pressure", 10.0, 5.0, tmp_path / "p.png"))
+    report = compare_1d_3d.compare(out, d1, tmp_path / "cmp")
+    for key, value in report.items():
+        assert value < 0.05, f"{key}: {100 * value:.2f}%"
