@@ -248,11 +248,12 @@ pub fn bench_3d(mesh: Option<&Path>, set: &[(String, String)]) -> Result<()> {
             return Err(e);
         }
         let s = &run.stats;
+        let peak = crate::app::run3d::peak_memory_all_ranks()?;
         say!(
             "\n{flow}: {} unknowns, {} steps ({} rejected), {} Newton, {} factorizations{}, {} Krylov iterations; assembly {:.1} s, factor {:.1} s, solve {:.1} s, wall {:.1} s, peak {:.0} MiB{}{}",
             pb.n, s.steps, s.rejected_steps, s.newton_iterations, s.factorizations, factor_size(pb.linear.stats()), s.krylov_iterations, s.assembly_seconds, s.factor_seconds, s.solve_seconds, run.wall_seconds,
-            crate::app::run3d::peak_memory_mib().unwrap_or(f64::NAN),
-            if world.size > 1 { " (rank 0)" } else { "" },
+            peak.unwrap_or(f64::NAN),
+            if world.size > 1 { " (all ranks)" } else { "" },
             pb.linear_fallback.as_ref().map_or(String::new(), |w| format!("\n  linear solver fell back to LU: {w}"))
         );
         say!(

@@ -17,6 +17,16 @@ pub fn peak_memory_mib() -> Option<f64> {
     Some(kb / 1024.0)
 }
 
+/// Peak resident memory of all the run's processes together (MiB): a
+/// collective call in an MPI run (every rank calls it), this process's
+/// peak otherwise.
+pub fn peak_memory_all_ranks() -> Result<Option<f64>> {
+    // Every rank takes part in the sum, with NaN where /proc says nothing.
+    let mut total = [peak_memory_mib().unwrap_or(f64::NAN)];
+    crate::parallel::sum(&mut total)?;
+    Ok(total[0].is_finite().then_some(total[0]))
+}
+
 /// history.csv's columns of a 3D run: the paper's, the step and its Newton
 /// iterations, then every group's and probe's observables.
 fn history_columns(group_labels: &[String]) -> io::HistoryColumns {
@@ -228,6 +238,7 @@ pub fn run(
     if let Some(e) = stream.as_mut().and_then(|s| s.error.take()) {
         run.failure.get_or_insert(e);
     }
+    let peak_memory = peak_memory_all_ranks()?;
     if !world.is_root() {
         return Ok(run);
     }
@@ -252,7 +263,7 @@ pub fn run(
         "solve_seconds": run.stats.solve_seconds,
         "factor_ordering": pb.linear.stats().ordering,
         "factor_nonzeros": pb.linear.stats().factor_nonzeros,
-        "peak_memory_mib": peak_memory_mib(),
+        "peak_memory_mib": peak_memory,
         "linear_fallback": pb.linear_fallback,
         "processes": world.size,
         "unknowns": pb.n,
@@ -281,7 +292,7 @@ pub fn run(
     io::write_summary(out, &summary)?;
     let s = &run.stats;
     report.line(format!(
-        "  {} steps ({} rejected), {} Newton iterations, {} factorizations{}; assembly {:.1} s, factorization {:.1} s, solve {:.1} s; wall {:.1} s, peak memory {:.0} MiB",
+        "  {} steps ({} rejected), {} Newton iterations, {} factorizations{}; assembly {:.1} s, factorization {:.1} s, solve {:.1} s; wall {:.1} s, peak memory {:.0} MiB{}",
         s.steps,
         s.rejected_steps,
         s.newton_iterations,
@@ -295,7 +306,8 @@ pub fn run(
         s.factor_seconds,
         s.solve_seconds,
         run.wall_seconds,
-        peak_memory_mib().unwrap_or(f64::NAN)
+        peak_memory.unwrap_or(f64::NAN),
+        if world.size > 1 { " (all ranks)" } else { "" }
     ));
     report.line(format!(
         "  <f> = {:.4}, <beta> = {}",
