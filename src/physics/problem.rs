@@ -680,10 +680,23 @@ impl Problem3d {
         };
         // The p-block of the tangent scales with Δt_eff: a factorization from
         // a step of very different size is too poor to keep (the contraction
-        // test catches the rest).
+        // test catches the rest). Within a factor 3 either way: on the
+        // 29k cylinder the run took 23 factorizations instead of 44 and
+        // 14% less time (three alternated pairs, 34.4–39.7 s against
+        // 40.6–45.6 s), the same on the default mesh, for the same errors
+        // against 1D. It needed the kept factor's solves to be checked
+        // against the matrix it factored (`ScaledLu::solve`): checked
+        // against a newer tangent, they failed and sent LDLᵀ runs to LU.
+        // PETSc's preconditioner keeps the window of 1.4 its defaults were
+        // measured with: its setup costs little beside its solves (4 s
+        // against 54 s on the 29k mesh), so keeping it buys less.
+        let window = match self.setup.controls.linear {
+            LinearKind::Petsc => 1.4,
+            LinearKind::Lu | LinearKind::Ldlt => 3.0,
+        };
         if self
             .factor_dt
-            .is_some_and(|dt| !(0.7..=1.4).contains(&(history.dt_eff / dt)))
+            .is_some_and(|dt| !(1.0 / window..=window).contains(&(history.dt_eff / dt)))
         {
             self.factor_dt = None;
         }

@@ -89,10 +89,15 @@ impl SparseMatrix {
 
     /// `y = A x`
     pub fn mul(&self, x: &[f64], y: &mut [f64]) {
+        self.mul_values(&self.values, x, y);
+    }
+
+    /// `y = A x` with `values` in place of the matrix's own (same pattern).
+    pub fn mul_values(&self, values: &[f64], x: &[f64], y: &mut [f64]) {
         y.iter_mut().for_each(|v| *v = 0.0);
         for j in 0..self.n {
             for k in self.col_ptr[j]..self.col_ptr[j + 1] {
-                y[self.row_idx[k]] += self.values[k] * x[j];
+                y[self.row_idx[k]] += values[k] * x[j];
             }
         }
     }
@@ -133,6 +138,9 @@ pub struct ScaledLu {
     /// the factorization to use (LU if unset)
     pub kind: Option<LinearKind>,
     scale: Vec<f64>,
+    /// `D A D` of the matrix factored last: the residual check and the
+    /// refinement are against it, not against a newer tangent the caller
+    /// may hold (see [`ScaledLu::solve`])
     scaled: Vec<f64>,
     pub stats: LinearStats,
 }
@@ -298,7 +306,17 @@ impl ScaledLu {
         y.iter().zip(&self.scale).map(|(v, s)| v * s).collect()
     }
 
-    /// Solve `A x = b`, check the residual, refine once if needed.
+    /// Solve `A x = b` with the `A` last factored (of `a`'s pattern), check
+    /// the residual, refine once if needed.
+    ///
+    /// Against the factored values, not `a`'s: modified Newton keeps a
+    /// factorization while the caller may already hold a newer tangent (a
+    /// step that converged right after it asked for one). Refined against
+    /// that newer matrix, the kept factor's residual could stay above the
+    /// acceptance threshold, which looked like a broken LDLᵀ and sent the
+    /// run to LU for good (issue 10: a wider Δt window for keeping the
+    /// factorization did that on the 29k mesh). A stale tangent is
+    /// Newton's business: its contraction test refactors.
     pub fn solve(&mut self, a: &SparseMatrix, b: &[f64]) -> Result<Vec<f64>> {
         let clock = std::time::Instant::now();
         let mut x = self.raw_solve(b);
@@ -312,8 +330,21 @@ impl ScaledLu {
         };
         let bn = scaled_norm(b, &self.scale).max(1e-300);
         let mut rel = f64::INFINITY;
+        // A x = D⁻¹ (D A D) (D⁻¹ x), with the factored D A D.
+        let factored = self.scaled.len() == a.values.len();
+        let mut xs = vec![0.0; x.len()];
         for _ in 0..2 {
-            a.mul(&x, &mut r);
+            if factored {
+                for ((v, xi), s) in xs.iter_mut().zip(&x).zip(&self.scale) {
+                    *v = xi / s;
+                }
+                a.mul_values(&self.scaled, &xs, &mut r);
+                for (ri, s) in r.iter_mut().zip(&self.scale) {
+                    *ri /= s;
+                }
+            } else {
+                a.mul(&x, &mut r);
+            }
             for i in 0..b.len() {
                 r[i] = b[i] - r[i];
             }
@@ -394,6 +425,56 @@ mod tests {
                 x[i],
                 x_true[i]
             );
+        }
+    }
+
+    /// A factorization kept while the caller holds a newer tangent solves
+    /// with the matrix it factored: the check is against that one, so the
+    /// solve is accurate for it rather than an error (modified Newton's
+    /// stale tangent is Newton's concern, see `solve`).
+    #[test]
+    fn a_kept_factorization_is_checked_against_the_matrix_it_factored() {
+        let n = 5;
+        let cliques: Vec<Vec<usize>> = vec![(0..n).collect()];
+        let matrix = |stiffness: f64| {
+            let mut m = SparseMatrix::from_cliques(n, &cliques);
+            for j in 0..n {
+                for i in 0..n {
+                    let k = m.position(i, j).unwrap();
+                    let v = if i == j {
+                        4.0 + i as f64
+                    } else {
+                        1.0 / (1.0 + (i + j) as f64)
+                    };
+                    m.values[k] = stiffness * v;
+                }
+            }
+            m
+        };
+        let m = matrix(1.0);
+        let b: Vec<f64> = (0..n).map(|i| 1.0 + i as f64).collect();
+        for kind in [LinearKind::Lu, LinearKind::Ldlt] {
+            let mut lu = ScaledLu::default();
+            lu.kind = Some(kind);
+            if kind == LinearKind::Ldlt {
+                lu.signs = vec![1; n];
+            }
+            lu.factor(&m).unwrap();
+            // The caller's newer tangent: twice as stiff. Refined against it,
+            // two steps of the old factor leave a residual of 1e-1, which
+            // failed the 1e-6 check.
+            let newer = matrix(2.0);
+            let x = lu.solve(&newer, &b).unwrap();
+            let mut r = vec![0.0; n];
+            m.mul(&x, &mut r);
+            for i in 0..n {
+                assert!(
+                    (r[i] - b[i]).abs() < 1e-12 * b[i],
+                    "{kind:?}: row {i}: {} vs {}",
+                    r[i],
+                    b[i]
+                );
+            }
         }
     }
 }
