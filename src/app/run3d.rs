@@ -154,9 +154,14 @@ pub fn run(
     let _signals = crate::signals::Guard::install();
     // In an MPI run rank 0 writes every file but the other ranks' VTK pieces.
     let world = pb.world;
-    if world.is_root() {
-        io::write_running_summary(out, pb.setup.controls.t_end, &loaded.case)?;
-    }
+    let started = if world.is_root() {
+        io::write_running_summary(out, pb.setup.controls.t_end, &loaded.case)
+    } else {
+        Ok(())
+    };
+    // The others must not start stepping (and wait for rank 0 in the
+    // first assembly) if rank 0 could not write it.
+    crate::parallel::agree(started, "writing summary.json")?;
     let group_labels = crate::physics::observe::GroupObservables::new(&pb).labels();
     let mut stream = world
         .is_root()
@@ -186,17 +191,23 @@ pub fn run(
             let name = format!("result_{index:04}.pvtu");
             let joined = if world.is_root() {
                 let pieces: Vec<String> = (0..world.size).map(piece).collect();
+                let mut listed = entries.clone();
+                listed.push((t, name.clone()));
                 write_fields(Target::Join(&out_dir.join(&name), &pieces), pb, x, f)
+                    .and_then(|()| vtk::write_pvd(&out_dir.join("result.pvd"), &listed))
             } else {
                 Ok(())
             };
+            // rank 0's .pvtu and .pvd too: a rank that stopped alone would
+            // leave the others waiting in the next step's assembly
             crate::parallel::agree(joined, "writing the .pvtu")?;
             name
         };
         index += 1;
         entries.push((t, name));
-        // Rewrite the collection each time, so it is valid if the run stops.
-        if world.is_root() {
+        // Rewrite the collection each time, so it is valid if the run
+        // stops (an MPI run's rank 0 did above).
+        if world.size == 1 {
             vtk::write_pvd(&out_dir.join("result.pvd"), &entries)?;
         }
         report_cell.borrow_mut().line(format!(
