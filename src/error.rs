@@ -74,9 +74,10 @@ pub enum Error {
     Interrupted { signal: i32, t: f64 },
     #[error("bench run {run} failed: {reason}")]
     BenchRun { run: String, reason: String },
-    /// Another rank of an MPI run failed (it printed its own error).
-    #[error("MPI run: {0}")]
-    Parallel(String),
+    /// Another rank of an MPI run failed (it printed its own error), or
+    /// MPI itself did; `code` is the exit code of the rank that failed.
+    #[error("MPI run: {message}")]
+    Parallel { message: String, code: i32 },
 }
 
 impl Error {
@@ -90,7 +91,7 @@ impl Error {
             Error::Interrupted { signal, .. } => 128 + signal,
             Error::LinearSolve(_) | Error::Petsc { .. } => 1,
             Error::Io { .. } => 4,
-            Error::Parallel(_) => 1,
+            Error::Parallel { code, .. } => *code,
         }
     }
 

@@ -8,12 +8,18 @@ fn main() {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
-    let cli = biphasic::cli::Cli::parse();
+    // Under mpirun, `--help` and usage errors are printed by rank 0 alone.
+    let cli = match biphasic::cli::Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if biphasic::parallel::launched_rank() > 0 => std::process::exit(e.exit_code()),
+        Err(e) => e.exit(),
+    };
     let fail = |e: biphasic::error::Error| -> ! {
-        // Under mpirun every rank reports its own error; rank 0's is the run's.
-        match biphasic::parallel::world() {
-            w if w.size > 1 && !w.is_root() => eprintln!("error (rank {}): {e}", w.rank),
-            _ => eprintln!("error: {e}"),
+        // Under mpirun rank 0 prints the error the run ends with; the
+        // others' are the same, or were printed where they happened
+        // (`parallel::agree`).
+        if biphasic::parallel::world().is_root() {
+            eprintln!("error: {e}");
         }
         biphasic::parallel::finish();
         std::process::exit(e.exit_code());

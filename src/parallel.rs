@@ -46,13 +46,31 @@ impl World {
 
 static WORLD: OnceLock<World> = OnceLock::new();
 
-/// How many processes the launcher started, from the environment it sets
-/// (OpenMPI's `mpirun`, MPICH's Hydra, PMIx launchers such as srun).
-pub fn launched_size() -> usize {
-    ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE"]
-        .iter()
+/// The environment a launcher sets for the run's size and this process's
+/// rank (OpenMPI's `mpirun`, MPICH's Hydra, PMIx launchers such as srun).
+const SIZE_VARS: [&str; 3] = ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE"];
+const RANK_VARS: [&str; 3] = ["OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK"];
+
+fn from_env(vars: &[&str]) -> Option<usize> {
+    vars.iter()
         .find_map(|v| std::env::var(v).ok()?.trim().parse().ok())
-        .unwrap_or(1)
+}
+
+/// How many processes the launcher started (1 without one).
+pub fn launched_size() -> usize {
+    from_env(&SIZE_VARS).unwrap_or(1)
+}
+
+/// Whether a launcher started this process.
+pub fn launched() -> bool {
+    from_env(&SIZE_VARS).is_some()
+}
+
+/// This process's rank as the launcher gave it, before MPI is initialized
+/// (0 without a launcher): for what must happen before [`init`], such as
+/// printing `--help` once.
+pub fn launched_rank() -> usize {
+    from_env(&RANK_VARS).unwrap_or(0)
 }
 
 /// Join the run's processes (initializing MPI through PETSc when a
@@ -89,9 +107,12 @@ fn connect(launched: usize) -> Result<World> {
 }
 
 /// Leave an MPI run (finalize MPI); a no-op in a serial run. Call it last.
+/// Under a launcher even one process must finalize the MPI that PETSc
+/// started (`mpirun -n 1` reports an abnormal exit otherwise); without
+/// one, PETSc stays initialized until the process exits (`petsc::wrap`).
 pub fn finish() {
     #[cfg(feature = "petsc")]
-    if world().size > 1 {
+    if world().size > 1 || launched() {
         if let Err(e) = crate::solver::petsc::mpi::finalize() {
             eprintln!("warning: {e}");
         }
@@ -130,8 +151,14 @@ pub fn min(value: f64) -> Result<f64> {
 }
 
 /// Agree on an outcome every rank computed: if any rank failed, every rank
-/// returns the failure of the lowest such rank, as text (ranks cannot send
+/// returns the failure of the lowest such rank: that rank its own error,
+/// the others one that names it, with its exit code (ranks cannot send
 /// typed errors); `what` names the step for the message.
+///
+/// Only rank 0 prints the error a run ends with (`main.rs`): the other
+/// ranks' errors are the same ones (a case error, an agreed compaction),
+/// except the failures agreed here, which a rank other than 0 prints
+/// itself, here.
 pub fn agree(outcome: Result<()>, what: &str) -> Result<()> {
     let w = world();
     if w.size == 1 {
@@ -142,12 +169,23 @@ pub fn agree(outcome: Result<()>, what: &str) -> Result<()> {
     if first == w.size {
         return Ok(());
     }
+    let mut code = [0.0];
+    if first == w.rank {
+        if let Err(e) = &outcome {
+            code[0] = e.exit_code() as f64;
+            if !w.is_root() {
+                eprintln!("error (rank {}): {e}", w.rank);
+            }
+        }
+    }
+    sum(&mut code)?;
     if first == w.rank {
         return outcome;
     }
-    Err(Error::Parallel(format!(
-        "{what} failed on rank {first} (its error is printed there)"
-    )))
+    Err(Error::Parallel {
+        message: format!("{what} failed on rank {first} (its error is printed there)"),
+        code: code[0] as i32,
+    })
 }
 
 #[derive(Clone, Copy)]
@@ -180,6 +218,10 @@ mod tests {
         assert_eq!(max(3.0).unwrap(), 3.0);
         assert_eq!(min(3.0).unwrap(), 3.0);
         assert!(agree(Ok(()), "x").is_ok());
-        assert!(agree(Err(Error::Parallel("no".into())), "x").is_err());
+        let no = Error::Parallel {
+            message: "no".into(),
+            code: 4,
+        };
+        assert_eq!(agree(Err(no), "x").unwrap_err().exit_code(), 4);
     }
 }

@@ -174,3 +174,19 @@ fn a_compaction_stops_every_rank() {
     let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
     assert!(summary.contains("\"status\": \"failed\""), "{summary}");
 }
+
+/// A failure on rank 0 alone (its output folder is a file) ends every rank
+/// with rank 0's exit code, 4, whichever rank mpirun hears from first,
+/// and the error is printed once (rank 0's).
+#[test]
+fn a_folder_error_is_one_message_and_one_exit_code() {
+    let file = scratch_dir("mpi_folder_is_a_file").join("a_file");
+    std::fs::write(&file, "not a folder").unwrap();
+    let o = file.to_str().unwrap();
+    // Measured before the exit code was agreed: 1 or 4 at random over ten runs.
+    for _ in 0..3 {
+        let (code, err) = mpirun(&args(o, &[COARSE, "solver.linear=\"petsc\""]));
+        assert_eq!(code, Some(4), "{err}");
+        assert_eq!(err.matches("not a folder").count(), 1, "{err}");
+    }
+}

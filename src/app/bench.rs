@@ -190,7 +190,7 @@ pub fn bench_3d(mesh: Option<&Path>, set: &[(String, String)]) -> Result<()> {
     let case1 = Path::new("cases/paper/confined_1d.toml");
     let times = format!("[{}]", BENCH_3D_TIMES.map(|t| format!("{t:.1}")).join(", "));
     say!(
-        "biphasic bench-3d: {} on {}, {}{} threads",
+        "biphasic bench-3d: {} on {}, {}{} thread(s)",
         case3.display(),
         mesh.map_or("the case's mesh".into(), |m| m.display().to_string()),
         if world.size > 1 {

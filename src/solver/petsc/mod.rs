@@ -696,10 +696,18 @@ impl LinearSolver for PetscKrylov {
         // the true residual against FGMRES's estimate: 2×).
         let accept = eta.map_or(ACCEPT, |eta| ACCEPT.max(2.0 * eta));
         if reason <= 0 || !(rel < accept) {
-            return Err(Error::LinearSolve(format!(
-                "PETSc KSP: {} after {its} iterations, true relative residual {rel:.2e}",
-                reason_name(reason)
-            )));
+            return Err(Error::LinearSolve(if reason <= 0 {
+                format!(
+                    "PETSc KSP: {} after {its} iterations (true relative residual {rel:.2e})",
+                    reason_name(reason)
+                )
+            } else {
+                format!(
+                    "PETSc KSP stopped with {} after {its} iterations, but the true relative \
+                     residual {rel:.2e} is above the {accept:.1e} accepted",
+                    reason_name(reason)
+                )
+            }));
         }
         Ok(x)
     }

@@ -40,7 +40,10 @@ fn check(code: c_int, call: &str) -> Result<()> {
     if code == 0 {
         Ok(())
     } else {
-        Err(Error::Parallel(format!("{call} returned MPI error {code}")))
+        Err(Error::Parallel {
+            message: format!("{call} returned MPI error {code}"),
+            code: 1,
+        })
     }
 }
 
@@ -61,6 +64,9 @@ pub fn rank_and_size() -> Result<(usize, usize)> {
 /// end of `main`, when no PETSc object is left; a serial run never calls
 /// it (PETSc stays initialized until the process exits, see `wrap`).
 pub fn finalize() -> Result<()> {
+    if !wrap::initialized() {
+        return Ok(());
+    }
     let _g = wrap::lock()?;
     // SAFETY: PETSc is initialized and no object of ours is alive.
     let code = unsafe { ffi::PetscFinalize() };

@@ -105,6 +105,11 @@ fn initialize() -> std::result::Result<(), String> {
     Ok(())
 }
 
+/// Whether PETSc (and with it MPI) was initialized by this process.
+pub fn initialized() -> bool {
+    matches!(INIT.get(), Some(Ok(())))
+}
+
 /// Turn a PETSc return code into a typed error naming the call.
 pub fn check(code: ffi::PetscErrorCode, call: &str) -> Result<()> {
     if code == 0 {
