@@ -19,6 +19,7 @@ pub struct Kinematics {
 
 impl Kinematics {
     /// Returns `None` when `det F ≤ 0` (an inverted point).
+    #[inline(always)]
     pub fn new(F: Matrix3<f64>) -> Option<Self> {
         let J = F.determinant();
         if !(J > 0.0) {

@@ -104,6 +104,7 @@ impl Mixture {
     }
 
     /// `Q(F, H)` with the derivatives `which` asks for.
+    #[inline(always)]
     pub fn flux_with(
         &self,
         k: &Kinematics,

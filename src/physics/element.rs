@@ -51,6 +51,7 @@ pub fn deformation_gradient(u: &[Vector3<f64>; 10], grad: &[Vector3<f64>; 10]) -
 
 /// Evaluate the mixture at a point, with the flux derivatives `which`
 /// asks for; `Err(J)` on compaction (J ≤ φsR) or inversion.
+#[inline(always)]
 pub fn point_state(
     mixture: &Mixture,
     F: Matrix3<f64>,
@@ -118,33 +119,56 @@ pub fn kernel(
     tangent: Tangent,
 ) -> Result<(LocalVector, Option<Box<LocalMatrix>>), (usize, f64)> {
     let mut k = (tangent != Tangent::None).then(|| Box::new(LocalMatrix::zeros()));
+    let mut j_hist = vec![0.0; geometry.points.len()];
+    history_volumes(geometry, u_n, u_nm1, history, &mut j_hist);
     let r = kernel_into(
         mixture,
         geometry,
         u,
         p,
-        u_n,
-        u_nm1,
-        history,
+        &j_hist,
+        history.dt_eff,
         tangent,
         k.as_deref_mut(),
     )?;
     Ok((r, k))
 }
 
+/// `J_hist = c_n J(u_n) + c_nm1 J(u_nm1)` at each quadrature point of the
+/// element, into `out` (one per point) [36a]. It is fixed through a step's
+/// Newton iterations, so the problem works it out once per step: two of
+/// the three deformation gradients a residual-only point needed (10% of
+/// a run on the 29k cylinder).
+pub fn history_volumes(
+    geometry: &ElementGeometry,
+    u_n: &[Vector3<f64>; 10],
+    u_nm1: &[Vector3<f64>; 10],
+    history: &History,
+    out: &mut [f64],
+) {
+    for (g, o) in geometry.points.iter().zip(out.iter_mut()) {
+        let Jn = deformation_gradient(u_n, &g.grad_u).determinant();
+        *o = if history.c_nm1 != 0.0 {
+            history.c_n * Jn + history.c_nm1 * deformation_gradient(u_nm1, &g.grad_u).determinant()
+        } else {
+            history.c_n * Jn
+        };
+    }
+}
+
 /// [`kernel`] writing `K_e` into `k` (zeroed here), for an assembly that
 /// keeps one matrix per element of a chunk instead of allocating one per
-/// element: `R_e`, and `K_e` in `k` unless `tangent` is `Tangent::None`
-/// (then `k` is not touched and may be `None`).
+/// element, and taking the step's `J_hist` per quadrature point
+/// ([`history_volumes`]) and `Δt_eff`: `R_e`, and `K_e` in `k` unless
+/// `tangent` is `Tangent::None` (then `k` is not touched and may be `None`).
 #[allow(clippy::too_many_arguments)]
 pub fn kernel_into(
     mixture: &Mixture,
     geometry: &ElementGeometry,
     u: &[Vector3<f64>; 10],
     p: &[f64; 4],
-    u_n: &[Vector3<f64>; 10],
-    u_nm1: &[Vector3<f64>; 10],
-    history: &History,
+    j_hist: &[f64],
+    dt_eff: f64,
     tangent: Tangent,
     k: Option<&mut LocalMatrix>,
 ) -> Result<LocalVector, (usize, f64)> {
@@ -158,20 +182,15 @@ pub fn kernel_into(
         None
     };
     let symmetric = tangent == Tangent::Symmetric;
-    let dt = history.dt_eff;
-    for (q, g) in geometry.points.iter().enumerate() {
+    assert_eq!(j_hist.len(), geometry.points.len(), "J_hist per point");
+    let dt = dt_eff;
+    for (q, (g, &j_hist)) in geometry.points.iter().zip(j_hist).enumerate() {
         let F = deformation_gradient(u, &g.grad_u);
         let H = (0..4).fold(Vector3::zeros(), |s, b| s + g.grad_p[b] * p[b]);
         let pq = (0..4).map(|b| g.n_p[b] * p[b]).sum::<f64>();
         let s = point_state(mixture, F, &H, pq, &g.x, tangent.flux_derivatives())
             .map_err(|j| (q, j))?;
         let J = s.kin.J;
-        let Jn = deformation_gradient(u_n, &g.grad_u).determinant();
-        let j_hist = if history.c_nm1 != 0.0 {
-            history.c_n * Jn + history.c_nm1 * deformation_gradient(u_nm1, &g.grad_u).determinant()
-        } else {
-            history.c_n * Jn
-        };
         let dv = g.dv;
 
         // Residual.
@@ -187,31 +206,58 @@ pub fn kernel_into(
 
         let Some(k) = k.as_mut() else { continue };
         let F_invT = s.kin.F_inv.transpose();
-        for c in 0..10 {
-            for kk in 0..3 {
-                // δF = e_k ⊗ Grad N_c
+        // ∂P/∂F as a 9×9 matrix, A[(3i+J, 3k+L)] = ∂P_iJ/∂F_kL, from the
+        // nine unit directions δF = e_k ⊗ e_L:
+        // δP = δF S + F ℂ:sym(Fᵀ δF) − pJ[(F⁻ᵀ:δF) F⁻ᵀ − F⁻ᵀ δFᵀ F⁻ᵀ].
+        // Then K_ac,ik = Σ_JL Grad N_a,J A[(3i+J, 3k+L)] Grad N_c,L: nine
+        // directions per point instead of thirty (one per column), a third
+        // of the u block's work (the 29k cylinder's tangent took 0.22 s).
+        let mut A = SMatrix::<f64, 9, 9>::zeros();
+        for kk in 0..3 {
+            for L in 0..3 {
                 let mut dF = Matrix3::zeros();
-                for L in 0..3 {
-                    dF[(kk, L)] = g.grad_u[c][L];
-                }
-                let col = 3 * c + kk;
-                // δP = δF S + F ℂ:sym(Fᵀ δF) − pJ[(F⁻ᵀ:δF) F⁻ᵀ − F⁻ᵀ δFᵀ F⁻ᵀ]
+                dF[(kk, L)] = 1.0;
                 let E = (s.kin.F.transpose() * dF + dF.transpose() * s.kin.F) * 0.5;
-                let trace = F_invT.dot(&dF);
+                let trace = F_invT[(kk, L)];
                 let dP = dF * s.solid.S + s.kin.F * s.solid.tangent_contract(&E)
                     - (F_invT * trace - F_invT * dF.transpose() * F_invT) * (s.p * J);
-                for a in 0..10 {
-                    let f = dP * g.grad_u[a] * dv;
-                    for i in 0..3 {
-                        k[(3 * a + i, col)] += f[i];
+                for i in 0..3 {
+                    for Jc in 0..3 {
+                        A[(3 * i + Jc, 3 * kk + L)] = dP[(i, Jc)];
                     }
                 }
-                // p rows: ψ δJ − Δt Grad ψ · (∂Q/∂F : δF), δJ = J F⁻ᵀ:δF
-                let dJ = J * trace;
+            }
+        }
+        for c in 0..10 {
+            let gc = &g.grad_u[c];
+            // M[(3i+J, k)] = Σ_L A[(3i+J, 3k+L)] Grad N_c,L
+            let mut M = SMatrix::<f64, 9, 3>::zeros();
+            for kk in 0..3 {
+                for L in 0..3 {
+                    let a_col = A.column(3 * kk + L);
+                    M.column_mut(kk).axpy(gc[L], &a_col, 1.0);
+                }
+            }
+            for a in 0..10 {
+                let ga = &g.grad_u[a];
+                for i in 0..3 {
+                    for kk in 0..3 {
+                        let v = ga[0] * M[(3 * i, kk)]
+                            + ga[1] * M[(3 * i + 1, kk)]
+                            + ga[2] * M[(3 * i + 2, kk)];
+                        k[(3 * a + i, 3 * c + kk)] += v * dv;
+                    }
+                }
+            }
+            for kk in 0..3 {
+                let col = 3 * c + kk;
+                // p rows: ψ δJ − Δt Grad ψ · (∂Q/∂F : δF), δF = e_k ⊗ Grad N_c,
+                // δJ = J F⁻ᵀ:δF
+                let dJ = J * F_invT.row(kk).transpose().dot(gc);
                 let mut dQ = Vector3::zeros();
                 if !symmetric {
                     for I in 0..3 {
-                        dQ[I] = s.flux.dQ_dF[I].row(kk).transpose().dot(&g.grad_u[c]);
+                        dQ[I] = s.flux.dQ_dF[I].row(kk).transpose().dot(gc);
                     }
                 }
                 for b in 0..4 {

@@ -247,54 +247,74 @@ pub struct CellFields {
     pub mean_beta: Option<f64>,
 }
 
+/// The fields of every element at state `x`. Computed at every accepted
+/// step (⟨f⟩ and ⟨β⟩ enter the history), so the elements go in parallel;
+/// the volume sums are then added in element and point order, the same
+/// on every run.
 pub fn cell_fields(pb: &Problem3d, x: &[f64]) -> CellFields {
+    use rayon::prelude::*;
     let mesh = &pb.setup.mesh;
     let mut out = CellFields::default();
-    let (mut vol, mut sf, mut sb, mut any_beta) = (0.0, 0.0, 0.0, false);
-    for (e, t) in mesh.tets.iter().enumerate() {
-        let u: [Vector3<f64>; 10] = crate::fe::dofs::element_u(x, t);
-        let p = crate::fe::dofs::element_p(x, pb.n_u, &pb.vertex_of, t);
-        let g = &pb.geometry[e];
-        let ve = g.volume();
-        let mut acc = [0.0f64; 21];
-        for qp in &g.points {
-            let F = deformation_gradient(&u, &qp.grad_u);
-            let H = (0..4).fold(Vector3::zeros(), |s, b| s + qp.grad_p[b] * p[b]);
-            let pq: f64 = (0..4).map(|b| qp.n_p[b] * p[b]).sum();
-            let w = qp.dv / ve;
+    // Per element: the 18 cell means, then per point (dv·f, dv·β or
+    // NaN for Darcy, dv) for the volume means, or nothing if a point failed.
+    let per_element: Vec<([f64; 18], Vec<[f64; 3]>)> = mesh
+        .tets
+        .par_iter()
+        .enumerate()
+        .map(|(e, t)| {
+            let u: [Vector3<f64>; 10] = crate::fe::dofs::element_u(x, t);
+            let p = crate::fe::dofs::element_p(x, pb.n_u, &pb.vertex_of, t);
+            let g = &pb.geometry[e];
+            let ve = g.volume();
             let m = pb.setup.mixture_of(e);
-            match point_state(m, F, &H, pq, &qp.x, FluxDerivatives::None) {
-                Ok(s) => {
-                    let J = s.kin.J;
-                    let c = m.conductivity.scalars(J, s.k0R);
-                    let q = s.kin.F * s.flux.Q / J;
-                    let sigma = s.P * s.kin.F.transpose() / J;
-                    let vals = [
-                        J,
-                        m.porosity(J),
-                        s.flux.f,
-                        s.flux.beta.unwrap_or(0.0),
-                        c.k0,
-                        q[0],
-                        q[1],
-                        q[2],
-                        (s.kin.F * s.solid.S)[(2, 2)],
-                    ];
-                    for (k, v) in vals.iter().enumerate() {
-                        acc[k] += w * v;
+            let mut acc = [0.0f64; 18];
+            let mut sums = Vec::with_capacity(g.points.len());
+            for qp in &g.points {
+                let F = deformation_gradient(&u, &qp.grad_u);
+                let H = (0..4).fold(Vector3::zeros(), |s, b| s + qp.grad_p[b] * p[b]);
+                let pq: f64 = (0..4).map(|b| qp.n_p[b] * p[b]).sum();
+                let w = qp.dv / ve;
+                match point_state(m, F, &H, pq, &qp.x, FluxDerivatives::None) {
+                    Ok(s) => {
+                        let J = s.kin.J;
+                        let c = m.conductivity.scalars(J, s.k0R);
+                        let q = s.kin.F * s.flux.Q / J;
+                        let sigma = s.P * s.kin.F.transpose() / J;
+                        let vals = [
+                            J,
+                            m.porosity(J),
+                            s.flux.f,
+                            s.flux.beta.unwrap_or(0.0),
+                            c.k0,
+                            q[0],
+                            q[1],
+                            q[2],
+                            (s.kin.F * s.solid.S)[(2, 2)],
+                        ];
+                        for (k, v) in vals.iter().enumerate() {
+                            acc[k] += w * v;
+                        }
+                        for k in 0..9 {
+                            acc[9 + k] += w * sigma[(k / 3, k % 3)];
+                        }
+                        let b = s.flux.beta.map_or(f64::NAN, |b| qp.dv * b);
+                        sums.push([qp.dv * s.flux.f, b, qp.dv]);
                     }
-                    for k in 0..9 {
-                        acc[9 + k] += w * sigma[(k / 3, k % 3)];
-                    }
-                    sf += qp.dv * s.flux.f;
-                    if let Some(b) = s.flux.beta {
-                        sb += qp.dv * b;
-                        any_beta = true;
-                    }
-                    vol += qp.dv;
+                    Err(_) => acc.iter_mut().for_each(|a| *a = f64::NAN),
                 }
-                Err(_) => acc.iter_mut().for_each(|a| *a = f64::NAN),
             }
+            (acc, sums)
+        })
+        .collect();
+    let (mut vol, mut sf, mut sb, mut any_beta) = (0.0, 0.0, 0.0, false);
+    for (acc, sums) in &per_element {
+        for [f, b, dv] in sums {
+            sf += f;
+            if !b.is_nan() {
+                sb += b;
+                any_beta = true;
+            }
+            vol += dv;
         }
         out.J.push(acc[0]);
         out.porosity.push(acc[1]);

@@ -10,7 +10,7 @@
 #![allow(non_snake_case)]
 
 use super::element::{
-    deformation_gradient, kernel_into, History, LocalMatrix, Tangent, LOCAL_DOFS,
+    deformation_gradient, history_volumes, kernel_into, History, LocalMatrix, Tangent, LOCAL_DOFS,
 };
 use crate::error::{Error, Result};
 use crate::fe::dofs::{element_u, P_NODES, U_DOFS};
@@ -177,6 +177,11 @@ pub struct Problem3d {
     /// one element matrix per element of an assembly chunk, kept across
     /// assemblies (see [`Problem3d::assemble`])
     element_matrices: Vec<LocalMatrix>,
+    /// The step's `J_hist` at every quadrature point of the own elements
+    /// (`history_stride` each, in `own_elements` order), worked out once
+    /// per step by `newton` for the assemblies of its iterations.
+    history_volumes: Vec<f64>,
+    history_stride: usize,
     pub matrix: SparseMatrix,
     /// what the boundary conditions hold (values, curves, shared unknowns)
     constraints: crate::bc::Constraints,
@@ -439,6 +444,8 @@ impl Problem3d {
             dofs,
             positions,
             element_matrices: Vec::new(),
+            history_volumes: Vec::new(),
+            history_stride: 0,
             matrix,
             constraints,
             operators,
@@ -455,12 +462,11 @@ impl Problem3d {
     }
 
     /// Assemble the full residual at `x` (and the free tangent when asked)
-    /// for the step from `x_n` (and `x_nm1`) with `history`, at time `t`.
-    pub fn assemble(
+    /// for the step with `history` at time `t`, whose past states went into
+    /// `fill_history_volumes` (`newton` calls it once per step).
+    fn assemble(
         &mut self,
         x: &[f64],
-        x_n: &[f64],
-        x_nm1: &[f64],
         history: &History,
         t: f64,
         tangent: bool,
@@ -492,20 +498,19 @@ impl Problem3d {
         while start < ne && outcome.is_ok() {
             let end = (start + CHUNK).min(ne);
             let this = &*self;
-            let element = |e: usize, k: Option<&mut LocalMatrix>| {
+            let element = |i: usize, k: Option<&mut LocalMatrix>| {
+                let e = own[i];
                 let t = &mesh.tets[e];
                 let u = element_u(x, t);
-                let un = element_u(x_n, t);
-                let unm1 = element_u(x_nm1, t);
                 let p: [f64; P_NODES] = std::array::from_fn(|b| x[this.dofs[e][U_DOFS + b]]);
+                let nq = this.history_stride;
                 kernel_into(
                     this.setup.mixture_of(e),
                     &this.geometry[e],
                     &u,
                     &p,
-                    &un,
-                    &unm1,
-                    history,
+                    &this.history_volumes[i * nq..(i + 1) * nq],
+                    history.dt_eff,
                     kind,
                     k,
                 )
@@ -517,15 +522,15 @@ impl Problem3d {
                 })
             };
             let residuals: Vec<_> = if tangent {
-                own[start..end]
-                    .par_iter()
+                (start..end)
+                    .into_par_iter()
                     .zip(buffer[..end - start].par_iter_mut())
-                    .map(|(&e, k)| element(e, Some(k)))
+                    .map(|(i, k)| element(i, Some(k)))
                     .collect()
             } else {
-                own[start..end]
-                    .par_iter()
-                    .map(|&e| element(e, None))
+                (start..end)
+                    .into_par_iter()
+                    .map(|i| element(i, None))
                     .collect()
             };
             for (k, res) in residuals.into_iter().enumerate() {
@@ -582,6 +587,25 @@ impl Problem3d {
         }
         self.assembly_seconds += clock.elapsed().as_secs_f64();
         Ok(r)
+    }
+
+    /// The step's `J_hist` at the quadrature points of the own elements
+    /// (`element::history_volumes`), for every assembly of its Newton
+    /// iterations.
+    fn fill_history_volumes(&mut self, x_n: &[f64], x_nm1: &[f64], history: &History) {
+        let nq = self.geometry.first().map_or(1, |g| g.points.len());
+        let mut out = std::mem::take(&mut self.history_volumes);
+        out.resize(self.own_elements.len() * nq, 0.0);
+        let (mesh, geometry) = (&self.setup.mesh, &self.geometry);
+        out.par_chunks_mut(nq)
+            .zip(self.own_elements.par_iter())
+            .for_each(|(o, &e)| {
+                let t = &mesh.tets[e];
+                let (un, unm1) = (element_u(x_n, t), element_u(x_nm1, t));
+                history_volumes(&geometry[e], &un, &unm1, history, o);
+            });
+        self.history_volumes = out;
+        self.history_stride = nq;
     }
 
     /// The time `t` with the case's curves, for the boundary operators.
@@ -704,6 +728,7 @@ impl Problem3d {
             self.factor_dt = None;
         }
         let kept = self.factor_dt.is_some();
+        self.fill_history_volumes(x_n, x_nm1, history);
         let controls = crate::solver::newton::NewtonControls {
             rate: self.factor_rate.filter(|_| kept),
             ..controls
@@ -711,8 +736,6 @@ impl Problem3d {
         let mut log = Vec::new();
         let mut step = ImplicitStep {
             pb: self,
-            x_n,
-            x_nm1,
             history,
             t,
         };
@@ -781,11 +804,10 @@ impl Problem3d {
 }
 
 /// One implicit step of the problem, as Newton sees it: the state at the
-/// new time is the unknown, `x_n` and `x_nm1` the past.
+/// new time is the unknown; the past is in the problem's history volumes
+/// (`Problem3d::fill_history_volumes`).
 struct ImplicitStep<'a> {
     pb: &'a mut Problem3d,
-    x_n: &'a [f64],
-    x_nm1: &'a [f64],
     history: &'a History,
     t: f64,
 }
@@ -798,8 +820,7 @@ impl crate::solver::newton::NewtonSystem for ImplicitStep<'_> {
         x: &[f64],
         tangent: bool,
     ) -> std::result::Result<Vec<f64>, SolveFailure> {
-        self.pb
-            .assemble(x, self.x_n, self.x_nm1, self.history, self.t, tangent)
+        self.pb.assemble(x, self.history, self.t, tangent)
     }
 
     fn norms(&self, r: &[f64]) -> (f64, f64) {
