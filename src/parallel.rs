@@ -3,7 +3,8 @@
 //!
 //! DESIGN
 //! - What is split between the processes: the elements (each rank
-//!   assembles the residual and tangent of its part, `mesh::partition`),
+//!   assembles the residual and tangent of its part; PT-Scotch cuts the
+//!   elements' dual graph, [`partition`]),
 //!   PETSc's matrix, vectors, preconditioner and Krylov iterations (each
 //!   rank owns a contiguous block of rows), and the VTK output (each rank
 //!   writes the piece of its elements, rank 0 the `.pvtu` that joins them).
@@ -122,6 +123,72 @@ pub fn finish() {
 /// The processes of this run (one unless [`init`] joined an MPI run).
 pub fn world() -> World {
     WORLD.get().copied().unwrap_or(World::SERIAL)
+}
+
+/// How the elements were split between the ranks, for the run's log.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Partition {
+    /// the part of each element
+    pub parts: Vec<u32>,
+    /// "PT-Scotch (PETSc MatPartitioning)" or "coordinate bisection"
+    pub method: String,
+    /// nodes held by elements of more than one part
+    pub interface_nodes: usize,
+    /// the same for the coordinate bisection, for comparison
+    pub bisection_interface_nodes: usize,
+}
+
+/// Split the elements between the ranks of an MPI run: PT-Scotch on the
+/// elements' dual graph through PETSc, or the coordinate bisection
+/// (`mesh::partition::elements`) where that shares fewer nodes between the
+/// ranks or the graph partitioner fails (`method` says which and why).
+/// Every rank holds the same mesh and both partitions, so all make the
+/// same choice. Collective.
+pub fn partition(mesh: &crate::mesh::Mesh) -> Result<Partition> {
+    use crate::mesh::partition;
+    let w = world();
+    #[cfg(feature = "petsc")]
+    let graph = {
+        let (xadj, adjncy) = partition::dual_graph(mesh);
+        let parts = crate::solver::petsc::partition::graph(&xadj, &adjncy);
+        let failed = max(if parts.is_err() { 1.0 } else { 0.0 })? > 0.0;
+        match parts {
+            Ok(parts) if !failed => Ok(parts),
+            Ok(_) => Err("it failed on another rank".to_string()),
+            Err(e) => Err(e.to_string()),
+        }
+    };
+    #[cfg(not(feature = "petsc"))]
+    let graph: std::result::Result<Vec<u32>, String> = Err("no PETSc in this build".into());
+    let bisection = partition::elements(mesh, w.size);
+    let cut = partition::interface_nodes(mesh, &bisection);
+    let chosen = match graph {
+        Ok(parts) => {
+            let graph_cut = partition::interface_nodes(mesh, &parts);
+            if graph_cut <= cut {
+                (
+                    parts,
+                    "PT-Scotch (PETSc MatPartitioning)".to_string(),
+                    graph_cut,
+                )
+            } else {
+                let why = format!("it shares fewer nodes than PT-Scotch's {graph_cut}");
+                (bisection, format!("coordinate bisection ({why})"), cut)
+            }
+        }
+        Err(why) => (
+            bisection,
+            format!("coordinate bisection (the graph partitioner: {why})"),
+            cut,
+        ),
+    };
+    let (parts, method, interface_nodes) = chosen;
+    Ok(Partition {
+        parts,
+        method,
+        interface_nodes,
+        bisection_interface_nodes: cut,
+    })
 }
 
 /// Replace `values` by their sum over the ranks (the same on every rank).

@@ -102,6 +102,17 @@ fn two_processes_give_the_answer_of_one() {
         serde_json::from_str(&std::fs::read_to_string(two.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["status"], "completed");
     assert_eq!(summary["processes"], 2);
+    // The elements are split by PT-Scotch on their dual graph: on this
+    // cylinder it finds a horizontal cut of 62 shared nodes where the
+    // coordinate bisection's vertical one shares 140. The bisection is
+    // kept where it shares fewer, so a cut above it is a bug.
+    let part = &summary["partition"];
+    let shared = part["interface_nodes"].as_u64().unwrap();
+    let bisection = part["bisection_interface_nodes"].as_u64().unwrap();
+    assert!(
+        part["method"].as_str().unwrap().starts_with("PT-Scotch") && shared < bisection,
+        "{part}"
+    );
 
     // Every output time is a .pvtu in the collection, naming two pieces
     // that exist and hold all the elements once between them.
@@ -118,9 +129,10 @@ fn two_processes_give_the_answer_of_one() {
             assert!(pvtu.contains(&format!("Source=\"{piece}\"")), "{pvtu}");
             let text = std::fs::read_to_string(two.join(&piece)).unwrap();
             let n = attribute(&text, "NumberOfCells");
-            // RCB halves the elements.
+            // Halves, to PT-Scotch's default imbalance of 1% (and one
+            // element of rounding).
             assert!(
-                n >= cells / 2 - 1 && n <= cells / 2 + 1,
+                n * 100 >= cells * 49 && n * 100 <= cells * 51,
                 "{piece}: {n} of {cells}"
             );
             total += n;

@@ -146,6 +146,13 @@ pub fn run(
         pb.n_free,
         pb.matrix.nnz()
     ));
+    if let Some(part) = &pb.partition {
+        report.line(format!(
+            "{} processes, elements split by {}: {} nodes shared between ranks \
+             (coordinate bisection: {})",
+            pb.world.size, part.method, part.interface_nodes, part.bisection_interface_nodes
+        ));
+    }
     std::fs::create_dir_all(out).map_err(|e| crate::error::Error::io(out, e))?;
     // DESIGN: the folder is never without a valid summary and history: a
     // "running" summary first, then the history rewritten (atomically) at
@@ -277,6 +284,11 @@ pub fn run(
         "peak_memory_mib": peak_memory,
         "linear_fallback": pb.linear_fallback,
         "processes": world.size,
+        "partition": pb.partition.as_ref().map(|p| serde_json::json!({
+            "method": p.method,
+            "interface_nodes": p.interface_nodes,
+            "bisection_interface_nodes": p.bisection_interface_nodes,
+        })),
         "unknowns": pb.n,
         "free_unknowns": pb.n_free,
         "nonzeros": pb.matrix.nnz(),

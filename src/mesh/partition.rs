@@ -7,10 +7,13 @@
 //! partition from the same mesh, so no partition has to be sent), needs no
 //! graph library, and on the meshes we ship (cylinders, columns, discs,
 //! graded in one direction) it gives compact slabs whose interface is a
-//! plane section. A graph partitioner (METIS, PETSc's MatPartitioning)
-//! would cut fewer couplings on irregular joint-scale geometry; the rest of
-//! the code only sees the part of each element, so one can replace this.
-//! A node belongs to the lowest part among the elements that hold it.
+//! plane section. An MPI run partitions the elements' dual graph
+//! ([`dual_graph`]) with PETSc's MatPartitioning instead (PT-Scotch,
+//! `parallel::partition`), which cuts fewer couplings on irregular
+//! geometry; this bisection is its fallback and the reference it is
+//! measured against ([`interface_nodes`]). The rest of the code only sees
+//! the part of each element. A node belongs to the lowest part among the
+//! elements that hold it.
 
 use super::Mesh;
 
@@ -64,6 +67,67 @@ fn bisect(c: &[[f64; 3]], items: &mut [usize], first: usize, parts: usize, part:
     let (left, right) = items.split_at_mut(cut);
     bisect(c, left, first, left_parts, part);
     bisect(c, right, first + left_parts, parts - left_parts, part);
+}
+
+/// The elements' dual graph in CSR form, `(xadj, adjncy)`: element `e`'s
+/// neighbours, the elements it shares a face with (three corners), are
+/// `adjncy[xadj[e]..xadj[e + 1]]`, ascending. A graph partitioner cuts it
+/// (`parallel::partition`); each cut edge is a face on a rank interface.
+pub fn dual_graph(mesh: &Mesh) -> (Vec<usize>, Vec<usize>) {
+    let ne = mesh.tets.len();
+    // Every face as its sorted corners, with its element; equal faces end
+    // up side by side once sorted.
+    let mut faces: Vec<([usize; 3], usize)> = Vec::with_capacity(4 * ne);
+    for (e, t) in mesh.tets.iter().enumerate() {
+        for skip in 0..4 {
+            let mut f = [0usize; 3];
+            let mut k = 0;
+            for (i, &v) in t[..4].iter().enumerate() {
+                if i != skip {
+                    f[k] = v;
+                    k += 1;
+                }
+            }
+            f.sort_unstable();
+            faces.push((f, e));
+        }
+    }
+    faces.sort_unstable();
+    let mut pairs: Vec<(usize, usize)> = Vec::new();
+    for w in faces.windows(2) {
+        if w[0].0 == w[1].0 && w[0].1 != w[1].1 {
+            pairs.push((w[0].1, w[1].1));
+            pairs.push((w[1].1, w[0].1));
+        }
+    }
+    pairs.sort_unstable();
+    pairs.dedup();
+    let mut xadj = vec![0usize; ne + 1];
+    for &(a, _) in &pairs {
+        xadj[a + 1] += 1;
+    }
+    for e in 0..ne {
+        xadj[e + 1] += xadj[e];
+    }
+    let adjncy = pairs.into_iter().map(|(_, b)| b).collect();
+    (xadj, adjncy)
+}
+
+/// The number of nodes held by elements of more than one part: the rows a
+/// rank shares with another, and what a partition should keep small.
+pub fn interface_nodes(mesh: &Mesh, element_part: &[u32]) -> usize {
+    let mut first = vec![u32::MAX; mesh.nodes.len()];
+    let mut shared = vec![false; mesh.nodes.len()];
+    for (t, &p) in mesh.tets.iter().zip(element_part) {
+        for &v in t {
+            if first[v] == u32::MAX {
+                first[v] = p;
+            } else if first[v] != p {
+                shared[v] = true;
+            }
+        }
+    }
+    shared.iter().filter(|&&s| s).count()
 }
 
 /// The part of each node: the lowest part among its elements.
@@ -145,6 +209,38 @@ mod tests {
                 assert!(part[w[0]] <= part[w[1]], "parts interleave in z");
             }
         }
+    }
+
+    #[test]
+    fn the_dual_graph_joins_elements_that_share_a_face() {
+        let mesh = column(2);
+        let (xadj, adjncy) = dual_graph(&mesh);
+        assert_eq!(xadj.len(), 13);
+        // Symmetric, no self loops, and every tet has 1..=4 face neighbours.
+        for e in 0..12 {
+            let n = &adjncy[xadj[e]..xadj[e + 1]];
+            assert!((1..=4).contains(&n.len()), "element {e}: {n:?}");
+            for &f in n {
+                assert_ne!(f, e);
+                assert!(adjncy[xadj[f]..xadj[f + 1]].contains(&e));
+            }
+        }
+        // The two cubes meet in the square z = 1, two triangles: cubes'
+        // elements are joined across it by exactly two edges.
+        let across = (0..6)
+            .flat_map(|e| adjncy[xadj[e]..xadj[e + 1]].iter())
+            .filter(|&&f| f >= 6)
+            .count();
+        assert_eq!(across, 2);
+    }
+
+    #[test]
+    fn interface_nodes_are_the_ones_two_parts_hold() {
+        let mesh = column(4);
+        let part = elements(&mesh, 2);
+        // The plane z = 2: its four corners (the "P2" nodes repeat them).
+        assert_eq!(interface_nodes(&mesh, &part), 4);
+        assert_eq!(interface_nodes(&mesh, &vec![0; mesh.tets.len()]), 0);
     }
 
     #[test]

@@ -211,6 +211,8 @@ pub struct Problem3d {
     /// (all of them in a serial run; see `crate::parallel`)
     pub world: crate::parallel::World,
     pub own_elements: Vec<usize>,
+    /// how the elements were split in an MPI run (`None` in one process)
+    pub partition: Option<crate::parallel::Partition>,
 }
 
 /// Elements assembled in parallel between two in-order scatters.
@@ -388,15 +390,16 @@ impl Problem3d {
             })
             .collect();
         let world = crate::parallel::world();
-        let (own_elements, node_owner) = if world.size > 1 {
-            let part = crate::mesh::partition::elements(mesh, world.size);
-            let owner = crate::mesh::partition::node_owners(mesh, &part);
+        let (own_elements, node_owner, partition) = if world.size > 1 {
+            let partition = crate::parallel::partition(mesh)?;
+            let part = &partition.parts;
+            let owner = crate::mesh::partition::node_owners(mesh, part);
             let own = (0..mesh.tets.len())
                 .filter(|&e| part[e] as usize == world.rank)
                 .collect();
-            (own, owner)
+            (own, owner, Some(partition))
         } else {
-            ((0..mesh.tets.len()).collect(), Vec::new())
+            ((0..mesh.tets.len()).collect(), Vec::new(), None)
         };
         let volume: f64 = geometry.iter().map(|g| g.volume()).sum();
         let length_scale = volume.cbrt();
@@ -458,6 +461,7 @@ impl Problem3d {
             linear_fallback: None,
             world,
             own_elements,
+            partition,
         })
     }
 

@@ -34,6 +34,7 @@ pub type KSP = *mut c_void;
 pub type PC = *mut c_void;
 pub type IS = *mut c_void;
 pub type MatNullSpace = *mut c_void;
+pub type MatPartitioning = *mut c_void;
 pub type PetscObject = *mut c_void;
 /// `NULL` selects the global options database.
 pub type PetscOptions = *mut c_void;
@@ -172,6 +173,18 @@ extern "C" {
         is: *mut IS,
     ) -> PetscErrorCode;
     pub fn ISSetBlockSize(is: IS, bs: PetscInt) -> PetscErrorCode;
+    pub fn ISGetLocalSize(is: IS, n: *mut PetscInt) -> PetscErrorCode;
+    pub fn ISGetIndices(is: IS, idx: *mut *const PetscInt) -> PetscErrorCode;
+    pub fn ISRestoreIndices(is: IS, idx: *mut *const PetscInt) -> PetscErrorCode;
+
+    pub fn MatPartitioningCreate(comm: MPI_Comm, part: *mut MatPartitioning) -> PetscErrorCode;
+    /// `adj` may be any matrix type; PT-Scotch converts it to MATMPIADJ.
+    pub fn MatPartitioningSetAdjacency(part: MatPartitioning, adj: Mat) -> PetscErrorCode;
+    pub fn MatPartitioningSetType(part: MatPartitioning, t: *const c_char) -> PetscErrorCode;
+    pub fn MatPartitioningSetFromOptions(part: MatPartitioning) -> PetscErrorCode;
+    /// `is`: the new part of each local vertex
+    pub fn MatPartitioningApply(part: MatPartitioning, is: *mut IS) -> PetscErrorCode;
+    pub fn MatPartitioningDestroy(part: *mut MatPartitioning) -> PetscErrorCode;
     pub fn ISDestroy(is: *mut IS) -> PetscErrorCode;
 
     pub fn MatNullSpaceCreateRigidBody(coords: Vec, sp: *mut MatNullSpace) -> PetscErrorCode;

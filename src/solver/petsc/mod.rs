@@ -62,6 +62,7 @@
 
 mod ffi;
 pub mod mpi;
+pub mod partition;
 mod wrap;
 
 use super::linear::{Layout, LinearSolver};

@@ -206,6 +206,7 @@ handle!(Vector, Vec, VecDestroy);
 handle!(IndexSet, IS, ISDestroy);
 handle!(NullSpace, MatNullSpace, MatNullSpaceDestroy);
 handle!(Krylov, KSP, KSPDestroy);
+handle!(Partitioning, MatPartitioning, MatPartitioningDestroy);
 
 impl Matrix {
     /// An AIJ matrix of global size `n × n` from the CSR arrays of this
@@ -324,6 +325,27 @@ impl IndexSet {
             petsc!(ISSetBlockSize(is.0, bs as ffi::PetscInt))?;
         }
         Ok(is)
+    }
+}
+
+impl IndexSet {
+    /// This rank's indices, copied.
+    pub fn local_indices(&self, _: &Guard) -> Result<Vec<i64>> {
+        let mut n: ffi::PetscInt = 0;
+        petsc!(ISGetLocalSize(self.0, &mut n))?;
+        let mut ptr: *const ffi::PetscInt = std::ptr::null();
+        petsc!(ISGetIndices(self.0, &mut ptr))?;
+        let out = if n > 0 && !ptr.is_null() {
+            // SAFETY: PETSc hands out `n` indices, valid until restored.
+            unsafe { std::slice::from_raw_parts(ptr, n as usize) }
+                .iter()
+                .map(|&i| i as i64)
+                .collect()
+        } else {
+            Vec::new()
+        };
+        petsc!(ISRestoreIndices(self.0, &mut ptr))?;
+        Ok(out)
     }
 }
 
