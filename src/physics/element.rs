@@ -41,12 +41,24 @@ pub struct PointState {
 }
 
 /// `F = I + Σ u_a ⊗ Grad N_a`
+///
+/// Written out per entry: nalgebra's `u_a * g_aᵀ` made a temporary per
+/// node, and this function was 8% of a 29k run.
+#[inline]
 pub fn deformation_gradient(u: &[Vector3<f64>; 10], grad: &[Vector3<f64>; 10]) -> Matrix3<f64> {
-    let mut F = Matrix3::identity();
+    // From I, in the order the nalgebra sum took (the same rounding).
+    let mut f = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0f64]];
     for a in 0..10 {
-        F += u[a] * grad[a].transpose();
+        for (i, row) in f.iter_mut().enumerate() {
+            let ui = u[a][i];
+            for (J, v) in row.iter_mut().enumerate() {
+                *v += ui * grad[a][J];
+            }
+        }
     }
-    F
+    Matrix3::new(
+        f[0][0], f[0][1], f[0][2], f[1][0], f[1][1], f[1][2], f[2][0], f[2][1], f[2][2],
+    )
 }
 
 /// Evaluate the mixture at a point, with the flux derivatives `which`
