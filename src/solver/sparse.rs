@@ -21,8 +21,9 @@ use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use faer::{Conj, Par, Side};
 
-/// Free unknowns below which LDLᵀ factors on one thread (see its use).
-const SEQUENTIAL_LDLT_BELOW: usize = 30_000;
+/// Free unknowns below which LDLᵀ factors on one thread (see its use):
+/// between the default mesh's 8.5k and the 29k cylinder's 24.6k.
+const SEQUENTIAL_LDLT_BELOW: usize = 20_000;
 
 /// Which factorization the Newton solver uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -211,8 +212,10 @@ impl ScaledLu {
                 let sym = self.cholesky.as_ref().expect("set above");
                 // Measured on 2 cores (README, *Threads*): faer's parallel
                 // numeric LDLᵀ took 1.3–1.6 s against 0.8 s sequential for
-                // 35 factorizations at 8.5k free unknowns, and the same at
-                // 25k (5.9 s against 6.1 s for 12); above that it is kept.
+                // 35 factorizations at 8.5k free unknowns. At 25k (the 29k
+                // cylinder's first 2 s, 9 factorizations with nested
+                // dissection, six alternated pairs) it took 3.8 s against
+                // 4.2 s, once the assembly around it had become cheaper.
                 let par = if a.n < SEQUENTIAL_LDLT_BELOW {
                     Par::Seq
                 } else {
