@@ -162,6 +162,25 @@ pub fn partition(mesh: &crate::mesh::Mesh) -> Result<Partition> {
     let graph: std::result::Result<Vec<u32>, String> = Err("no PETSc in this build".into());
     let bisection = partition::elements(mesh, w.size);
     let cut = partition::interface_nodes(mesh, &bisection);
+    // Every rank must get its share: an empty or overfull part (a tiny
+    // mesh over many ranks) would idle some ranks and overload others.
+    let balanced = |parts: &[u32]| {
+        let mut count = vec![0usize; w.size];
+        for &p in parts {
+            count[p as usize] += 1;
+        }
+        let fair = parts.len() as f64 / w.size as f64;
+        let (lo, hi) = (count.iter().min(), count.iter().max());
+        match (lo, hi) {
+            (Some(&lo), Some(&hi)) if lo > 0 && hi as f64 <= 1.05 * fair + 1.0 => Ok(()),
+            _ => Err(format!(
+                "its parts hold {}..{} elements, {fair:.0} each would be fair",
+                lo.copied().unwrap_or(0),
+                hi.copied().unwrap_or(0)
+            )),
+        }
+    };
+    let graph = graph.and_then(|parts| balanced(&parts).map(|()| parts));
     let chosen = match graph {
         Ok(parts) => {
             let graph_cut = partition::interface_nodes(mesh, &parts);
