@@ -68,3 +68,41 @@ fn a_failed_ldlt_falls_back_to_lu() {
     assert!(rel(a.top_displacement, b.top_displacement) < 1e-4);
     assert!(rel(a.p_bottom, b.p_bottom) < 1e-4);
 }
+
+/// LDLᵀ in single precision, refined in double against the same matrix
+/// (what runs from 50k free unknowns), gives the double factor's solution:
+/// each solve reaches the same 1e-10 relative residual, so only the
+/// round-off through Newton differs. Forced here on the coarse cylinder.
+#[test]
+fn single_precision_ldlt_gives_the_double_ones_solution() {
+    let setup = || {
+        cylinder_setup(&[
+            ("solver.linear", "ldlt"),
+            ("time.t_end", "10"),
+            ("output.times", "[10.0]"),
+        ])
+    };
+    let mut pb = biphasic::physics::Problem3d::new(setup()).unwrap();
+    pb.linear.set_single_precision_from(0);
+    let run = biphasic::physics::stepping::run(&mut pb, &mut |_, _, _, _| Ok(()), &mut |_, _| {});
+    assert!(run.failure.is_none(), "{:?}", run.failure);
+    assert_eq!(
+        pb.linear.stats().precision,
+        Some(biphasic::solver::sparse::Precision::Single),
+        "the refinement should not have needed the double factor"
+    );
+    assert!(pb.linear_fallback.is_none(), "{:?}", pb.linear_fallback);
+    let double = run_3d(setup());
+    let (a, b) = (at3(&run.history, 10.0), at3(&double.history, 10.0));
+    println!("single: {a:?}\ndouble: {b:?}");
+    // Both take the same steps and Newton iterations, and each solve ends
+    // below a relative residual of 1e-10: measured 1.6e-12 (u_top),
+    // 3.4e-12 (outflow), 9e-14 (p). 1e-8 leaves room for round-off on
+    // other machines; a refinement that stopped at f32's first residual
+    // (1e-7–1e-5) moves Newton's path by more.
+    let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+    assert_eq!(run.stats.steps, double.stats.steps);
+    assert!(rel(a.top_displacement, b.top_displacement) < 1e-8);
+    assert!(rel(a.top_outflow, b.top_outflow) < 1e-8);
+    assert!(rel(a.p_bottom, b.p_bottom) < 1e-8);
+}

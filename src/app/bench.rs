@@ -337,8 +337,12 @@ fn factor_size(s: &crate::solver::sparse::LinearStats) -> String {
     if s.factor_nonzeros == 0 {
         return String::new();
     }
+    let precision = match s.precision {
+        Some(crate::solver::sparse::Precision::Single) => ", single precision, refined in double",
+        _ => "",
+    };
     format!(
-        " ({:.1}M stored in L, {})",
+        " ({:.1}M stored in L, {}{precision})",
         s.factor_nonzeros as f64 / 1e6,
         s.ordering
     )

@@ -281,6 +281,7 @@ pub fn run(
         "solve_seconds": run.stats.solve_seconds,
         "factor_ordering": pb.linear.stats().ordering,
         "factor_nonzeros": pb.linear.stats().factor_nonzeros,
+        "factor_precision": pb.linear.stats().precision,
         "peak_memory_mib": peak_memory,
         "linear_fallback": pb.linear_fallback,
         "processes": world.size,

@@ -27,6 +27,10 @@ pub trait LinearSolver: Send + Sync {
     }
     /// The relative residual (in the solver's norm) the next solves may leave.
     fn set_forcing(&mut self, _eta: f64) {}
+    /// LDLᵀ: factor in single precision (refined in double) from `n` free
+    /// unknowns instead of the size where it pays; the other solvers
+    /// ignore it. For tests on small meshes.
+    fn set_single_precision_from(&mut self, _n: usize) {}
     /// Counters and timings so far.
     fn stats(&self) -> &LinearStats;
     fn stats_mut(&mut self) -> &mut LinearStats;
@@ -125,6 +129,9 @@ impl LinearSolver for ScaledLu {
     }
     fn kind(&self) -> LinearKind {
         self.kind.unwrap_or(LinearKind::Lu)
+    }
+    fn set_single_precision_from(&mut self, n: usize) {
+        self.single_from = n;
     }
     fn stats(&self) -> &LinearStats {
         &self.stats

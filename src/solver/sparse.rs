@@ -7,8 +7,15 @@
 //! done once per pattern. Before factorizing, rows and columns are scaled
 //! by 1/sqrt|a_ii|: in SI units the u and p blocks differ by ~1e20, and
 //! pivoting alone does not make that harmless. Every solve is checked by its
-//! residual and refined once. A solve that stays inaccurate is an error,
-//! never a silent answer.
+//! residual and refined. A solve that stays inaccurate is an error, never a
+//! silent answer.
+//!
+//! DESIGN (issue 10): on big meshes LDLᵀ factors in single precision and
+//! refines in double (mixed-precision iterative refinement, as MUMPS and
+//! PARDISO offer it): the factorization, most of a 300k-unknown run, takes
+//! about half the time and memory, and the refinement against the double
+//! matrix brings each solve to the same residual check as before. A solve
+//! that does not get there refactors in double.
 
 use crate::error::{Error, Result};
 use faer::dyn_stack::{MemBuffer, MemStack};
@@ -24,6 +31,34 @@ use faer::{Conj, Par, Side};
 /// Free unknowns below which LDLᵀ factors on one thread (see its use):
 /// between the default mesh's 8.5k and the 29k cylinder's 24.6k.
 const SEQUENTIAL_LDLT_BELOW: usize = 20_000;
+
+/// Free unknowns from which LDLᵀ factors in single precision (see
+/// [`Precision`]) and its triangular solves use every thread. On the 93k
+/// cylinder (83k free, the first 0.5 s) that took the factorizations from
+/// 33.9 s to 20.7 s, the run from 61.5 s to 48.0 s and 1.42 to 1.07 GiB;
+/// the solves, refined once more, took the same 11.4 s. On the 29k one
+/// (24.6k free, the whole run, two alternated pairs) the factorizations
+/// saved 2–4 s and the solves lost as much: at that size the refinement's
+/// second solve costs what the cheaper factor saves, and faer's parallel
+/// triangular solves lost too (5.7 s against 5.3 s for 177 solves).
+const BIG_LDLT_FROM: usize = 50_000;
+
+/// Refinement rounds a solve may take before it is declared inaccurate
+/// (each is checked), with a double and a single-precision factor: the
+/// first usually needs none, the second one: it leaves a first relative
+/// residual of 1e-7–1e-5 (the 29k cylinder's first 2 s), which each round
+/// multiplies by about as much, to below the 1e-10 that ends the rounds.
+const REFINEMENTS: [usize; 2] = [2, 3];
+
+/// The precision LDLᵀ's factor is held in.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Precision {
+    #[default]
+    Double,
+    /// f32 factor, refined against the f64 matrix
+    Single,
+}
 
 /// Which factorization the Newton solver uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -123,6 +158,8 @@ pub struct LinearStats {
     /// values ("" and 0 for the other solvers)
     pub ordering: &'static str,
     pub factor_nonzeros: usize,
+    /// LDLᵀ: the precision of its factor at the end of the run
+    pub precision: Option<Precision>,
 }
 
 /// The scaled LU of one matrix.
@@ -132,12 +169,16 @@ pub struct ScaledLu {
     /// LDLᵀ: the symbolic factor and its values
     cholesky: Option<SymbolicCholesky<usize>>,
     l_values: Vec<f64>,
+    /// LDLᵀ in single precision: the factor's values (`l_values` is empty)
+    l_values32: Vec<f32>,
     /// LDLᵀ: the expected sign of each pivot (+1 for u, −1 for p)
     pub signs: Vec<i8>,
     /// LDLᵀ: the point of each unknown (for nested dissection; empty: AMD)
     pub points: Vec<[f64; 3]>,
     /// the factorization to use (LU if unset)
     pub kind: Option<LinearKind>,
+    /// LDLᵀ: the free unknowns from which it factors in single precision
+    pub single_from: usize,
     scale: Vec<f64>,
     /// `D A D` of the matrix factored last: the residual check and the
     /// refinement are against it, not against a newer tangent the caller
@@ -153,9 +194,11 @@ impl Default for ScaledLu {
             lu: None,
             cholesky: None,
             l_values: Vec::new(),
+            l_values32: Vec::new(),
             signs: Vec::new(),
             points: Vec::new(),
             kind: None,
+            single_from: BIG_LDLT_FROM,
             scale: Vec::new(),
             scaled: Vec::new(),
             stats: LinearStats::default(),
@@ -189,9 +232,9 @@ impl ScaledLu {
                 "the tangent matrix has non-finite entries".into(),
             ));
         }
-        let mat = SparseColMatRef::new(a.symbolic.as_ref(), &self.scaled);
         match self.kind.unwrap_or(LinearKind::Lu) {
             LinearKind::Lu | LinearKind::Petsc => {
+                let mat = SparseColMatRef::new(a.symbolic.as_ref(), &self.scaled[..]);
                 if self.symbolic.is_none() {
                     self.symbolic = Some(
                         SymbolicLu::try_new(a.symbolic.as_ref())
@@ -206,52 +249,55 @@ impl ScaledLu {
                     let (sym, ordering) = self.symbolic_ldlt(a)?;
                     self.stats.ordering = ordering;
                     self.stats.factor_nonzeros = sym.len_val();
-                    self.l_values = vec![0.0; sym.len_val()];
+                    self.stats.precision = Some(if a.n >= self.single_from {
+                        Precision::Single
+                    } else {
+                        Precision::Double
+                    });
                     self.cholesky = Some(sym);
                 }
-                let sym = self.cholesky.as_ref().expect("set above");
-                // Measured on 2 cores (README, *Threads*): faer's parallel
-                // numeric LDLᵀ took 1.3–1.6 s against 0.8 s sequential for
-                // 35 factorizations at 8.5k free unknowns. At 25k (the 29k
-                // cylinder's first 2 s, 9 factorizations with nested
-                // dissection, six alternated pairs) it took 3.8 s against
-                // 4.2 s, once the assembly around it had become cheaper.
-                let par = if a.n < SEQUENTIAL_LDLT_BELOW {
-                    Par::Seq
-                } else {
-                    faer::get_global_parallelism()
-                };
-                let mut buf = MemBuffer::try_new(
-                    sym.factorize_numeric_ldlt_scratch::<f64>(par, Default::default()),
-                )
-                .map_err(|_| Error::LinearSolve("out of memory for LDLᵀ".into()))?;
-                // Quasi-definite: pivots keep the signs of the diagonal
-                // (+ for u, − for p); a pivot that loses its sign is
-                // regularised and the refinement in `solve` corrects it.
-                let reg = LdltRegularization {
-                    dynamic_regularization_signs: if self.signs.is_empty() {
-                        None
-                    } else {
-                        Some(&self.signs)
-                    },
-                    dynamic_regularization_delta: 1e-12,
-                    dynamic_regularization_epsilon: 1e-14,
-                };
-                sym.factorize_numeric_ldlt(
-                    &mut self.l_values,
-                    mat,
-                    Side::Upper,
-                    reg,
-                    par,
-                    MemStack::new(&mut buf),
-                    Default::default(),
-                )
-                .map_err(|e| Error::LinearSolve(format!("numeric LDLᵀ: {e:?}")))?;
+                // The factored matrix is the upper triangle mirrored (faer
+                // reads only it): the residual check is against that, and
+                // its product then needs no scatter (`symmetric_product`).
+                mirror_upper(a, &mut self.scaled);
+                self.factor_ldlt(a)?;
             }
         }
         self.stats.factorizations += 1;
         self.stats.factor_seconds += clock.elapsed().as_secs_f64();
         Ok(())
+    }
+
+    /// The numeric LDLᵀ of `self.scaled` in the factor's precision.
+    fn factor_ldlt(&mut self, a: &SparseMatrix) -> Result<()> {
+        let sym = self.cholesky.as_ref().expect("symbolic factor first");
+        // Measured on 2 cores (README, *Threads*): faer's parallel
+        // numeric LDLᵀ took 1.3–1.6 s against 0.8 s sequential for
+        // 35 factorizations at 8.5k free unknowns. At 25k (the 29k
+        // cylinder's first 2 s, 9 factorizations with nested
+        // dissection, six alternated pairs) it took 3.8 s against
+        // 4.2 s, once the assembly around it had become cheaper.
+        let par = if a.n < SEQUENTIAL_LDLT_BELOW {
+            Par::Seq
+        } else {
+            faer::get_global_parallelism()
+        };
+        let pattern = a.symbolic.as_ref();
+        let signs = (!self.signs.is_empty()).then_some(&self.signs[..]);
+        match self.stats.precision.unwrap_or_default() {
+            Precision::Double => {
+                self.l_values32 = Vec::new();
+                self.l_values.resize(sym.len_val(), 0.0);
+                let mat = SparseColMatRef::new(pattern, &self.scaled[..]);
+                numeric_ldlt(sym, mat, &mut self.l_values, signs, par)
+            }
+            Precision::Single => {
+                self.l_values32.resize(sym.len_val(), 0.0);
+                let values: Vec<f32> = self.scaled.iter().map(|&v| v as f32).collect();
+                let mat = SparseColMatRef::new(pattern, &values[..]);
+                numeric_ldlt(sym, mat, &mut self.l_values32, signs, par)
+            }
+        }
     }
 
     /// The symbolic LDLᵀ of `a`'s pattern with the smaller factor of AMD
@@ -296,21 +342,29 @@ impl ScaledLu {
             }
             LinearKind::Ldlt => {
                 let sym = self.cholesky.as_ref().expect("factor before solve");
-                let par = Par::Seq;
-                let mut buf = MemBuffer::new(sym.solve_in_place_scratch::<f64>(1, par));
-                LdltRef::new(sym, &self.l_values).solve_in_place_with_conj(
-                    Conj::No,
-                    faer::MatMut::from_column_major_slice_mut(&mut y, n, 1),
-                    par,
-                    MemStack::new(&mut buf),
-                );
+                // Parallel only within a supernode's dense blocks: it pays
+                // once the separators are large (see BIG_LDLT_FROM).
+                let par = if n < BIG_LDLT_FROM {
+                    Par::Seq
+                } else {
+                    faer::get_global_parallelism()
+                };
+                if self.l_values32.is_empty() {
+                    solve_ldlt(sym, &self.l_values, &mut y, par);
+                } else {
+                    let mut y32: Vec<f32> = y.iter().map(|&v| v as f32).collect();
+                    solve_ldlt(sym, &self.l_values32, &mut y32, par);
+                    for (v, w) in y.iter_mut().zip(&y32) {
+                        *v = f64::from(*w);
+                    }
+                }
             }
         }
         y.iter().zip(&self.scale).map(|(v, s)| v * s).collect()
     }
 
     /// Solve `A x = b` with the `A` last factored (of `a`'s pattern), check
-    /// the residual, refine once if needed.
+    /// the residual, refine while needed ([`REFINEMENTS`]).
     ///
     /// Against the factored values, not `a`'s: modified Newton keeps a
     /// factorization while the caller may already hold a newer tangent (a
@@ -335,13 +389,19 @@ impl ScaledLu {
         let mut rel = f64::INFINITY;
         // A x = D⁻¹ (D A D) (D⁻¹ x), with the factored D A D.
         let factored = self.scaled.len() == a.values.len();
+        let symmetric = self.kind == Some(LinearKind::Ldlt);
+        let single = !self.l_values32.is_empty();
         let mut xs = vec![0.0; x.len()];
-        for _ in 0..2 {
+        for round in 0..=REFINEMENTS[usize::from(single)] {
             if factored {
                 for ((v, xi), s) in xs.iter_mut().zip(&x).zip(&self.scale) {
                     *v = xi / s;
                 }
-                a.mul_values(&self.scaled, &xs, &mut r);
+                if symmetric {
+                    symmetric_product(a, &self.scaled, &xs, &mut r);
+                } else {
+                    a.mul_values(&self.scaled, &xs, &mut r);
+                }
                 for (ri, s) in r.iter_mut().zip(&self.scale) {
                     *ri /= s;
                 }
@@ -352,13 +412,25 @@ impl ScaledLu {
                 r[i] = b[i] - r[i];
             }
             rel = scaled_norm(&r, &self.scale) / bn;
-            if rel < 1e-10 {
+            if rel < 1e-10 || round == REFINEMENTS[usize::from(single)] {
                 break;
             }
             let dx = self.raw_solve(&r);
             for i in 0..x.len() {
                 x[i] += dx[i];
             }
+        }
+        if single && !(rel < 1e-6) {
+            // The single-precision factor is too coarse for this matrix
+            // (its refinement does not converge): factor it in double for
+            // the rest of the run, and solve again.
+            self.stats.solve_seconds += clock.elapsed().as_secs_f64();
+            let clock = std::time::Instant::now();
+            self.stats.precision = Some(Precision::Double);
+            self.factor_ldlt(a)?;
+            self.stats.factorizations += 1;
+            self.stats.factor_seconds += clock.elapsed().as_secs_f64();
+            return self.solve(a, b);
         }
         self.stats.solves += 1;
         self.stats.solve_seconds += clock.elapsed().as_secs_f64();
@@ -369,6 +441,103 @@ impl ScaledLu {
         }
         Ok(x)
     }
+}
+
+/// Make the strict lower triangle of `values` (on `a`'s pattern, which is
+/// structurally symmetric) equal to the upper one: the matrix faer's LDLᵀ
+/// factors from the upper triangle, held in full.
+fn mirror_upper(a: &SparseMatrix, values: &mut [f64]) {
+    // Going through the columns r in order, the upper entries (j, r), j < r,
+    // meet each column j's lower entries (r, j) in increasing r: a cursor
+    // per column finds each one's mirror without a search.
+    let mut cursor: Vec<usize> = (0..a.n)
+        .map(|j| {
+            let col = &a.row_idx[a.col_ptr[j]..a.col_ptr[j + 1]];
+            a.col_ptr[j] + col.partition_point(|&i| i <= j)
+        })
+        .collect();
+    for r in 0..a.n {
+        for k in a.col_ptr[r]..a.col_ptr[r + 1] {
+            let j = a.row_idx[k];
+            if j >= r {
+                break;
+            }
+            let m = cursor[j];
+            assert_eq!(
+                a.row_idx[m], r,
+                "LDLᵀ needs a structurally symmetric pattern"
+            );
+            values[m] = values[k];
+            cursor[j] += 1;
+        }
+    }
+}
+
+/// `y = M x` for a symmetric `M` with `values` on `a`'s pattern: column j
+/// is row j, so each entry of y is a dot product (in parallel, no scatter).
+fn symmetric_product(a: &SparseMatrix, values: &[f64], x: &[f64], y: &mut [f64]) {
+    use rayon::prelude::*;
+    y.par_iter_mut()
+        .enumerate()
+        .with_min_len(4096)
+        .for_each(|(j, yj)| {
+            let span = a.col_ptr[j]..a.col_ptr[j + 1];
+            *yj = a.row_idx[span.clone()]
+                .iter()
+                .zip(&values[span])
+                .map(|(&i, v)| v * x[i])
+                .sum();
+        });
+}
+
+/// The numeric LDLᵀ of `mat` (its upper triangle) into `l_values`, in `T`'s
+/// precision.
+fn numeric_ldlt<T: faer::traits::ComplexField<Real = T> + faer::traits::RealField>(
+    sym: &SymbolicCholesky<usize>,
+    mat: SparseColMatRef<'_, usize, T>,
+    l_values: &mut [T],
+    signs: Option<&[i8]>,
+    par: Par,
+) -> Result<()> {
+    let mut buf =
+        MemBuffer::try_new(sym.factorize_numeric_ldlt_scratch::<T>(par, Default::default()))
+            .map_err(|_| Error::LinearSolve("out of memory for LDLᵀ".into()))?;
+    // Quasi-definite: pivots keep the signs of the diagonal (+ for u, − for
+    // p); a pivot that loses its sign is regularised and the refinement in
+    // `solve` corrects it.
+    let reg = LdltRegularization {
+        dynamic_regularization_signs: signs,
+        dynamic_regularization_delta: T::from_f64_impl(1e-12),
+        dynamic_regularization_epsilon: T::from_f64_impl(1e-14),
+    };
+    sym.factorize_numeric_ldlt(
+        l_values,
+        mat,
+        Side::Upper,
+        reg,
+        par,
+        MemStack::new(&mut buf),
+        Default::default(),
+    )
+    .map(|_| ())
+    .map_err(|e| Error::LinearSolve(format!("numeric LDLᵀ: {e:?}")))
+}
+
+/// Solve with an LDLᵀ factor in place, in `T`'s precision.
+fn solve_ldlt<T: faer::traits::ComplexField>(
+    sym: &SymbolicCholesky<usize>,
+    l_values: &[T],
+    y: &mut [T],
+    par: Par,
+) {
+    let n = y.len();
+    let mut buf = MemBuffer::new(sym.solve_in_place_scratch::<T>(1, par));
+    LdltRef::new(sym, l_values).solve_in_place_with_conj(
+        Conj::No,
+        faer::MatMut::from_column_major_slice_mut(y, n, 1),
+        par,
+        MemStack::new(&mut buf),
+    );
 }
 
 #[cfg(test)]
@@ -479,5 +648,75 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// A symmetric matrix on a full 1-clique pattern from `entry(i, j)`
+    /// (read for i ≤ j, mirrored: LDLᵀ reads the upper triangle).
+    fn symmetric(n: usize, entry: impl Fn(usize, usize) -> f64) -> SparseMatrix {
+        let mut m = SparseMatrix::from_cliques(n, &[(0..n).collect::<Vec<_>>()]);
+        for j in 0..n {
+            for i in 0..n {
+                let k = m.position(i, j).unwrap();
+                m.values[k] = entry(i.min(j), i.max(j));
+            }
+        }
+        m
+    }
+
+    fn relative_residual(m: &SparseMatrix, x: &[f64], b: &[f64]) -> f64 {
+        let mut r = vec![0.0; b.len()];
+        m.mul(x, &mut r);
+        let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let d: Vec<f64> = r.iter().zip(b).map(|(r, b)| r - b).collect();
+        norm(&d) / norm(b)
+    }
+
+    /// Mixed precision: a single-precision LDLᵀ of a quasi-definite matrix,
+    /// refined against the double one, solves it as accurately as the
+    /// double factor; one whose condition (a Hilbert matrix, ~1e10) is
+    /// beyond single precision falls back to a double factor and still
+    /// solves it, instead of reporting an inaccurate solve.
+    #[test]
+    fn single_precision_ldlt_is_refined_or_falls_back_to_double() {
+        // [[K, B], [Bᵀ, −C]], K and C diagonally dominant: quasi-definite.
+        let n = 12;
+        let m = symmetric(n, |i, j| match (i < 8, j < 8) {
+            (true, true) if i == j => 10.0 + i as f64,
+            (true, true) => 1.0 / (1.0 + (i + j) as f64),
+            (false, false) if i == j => -(3.0 + i as f64) * 1e-6,
+            (false, false) => -1e-7,
+            _ => 1e-3 * (1.0 + ((i * 7 + j * 3) % 5) as f64),
+        });
+        let b: Vec<f64> = (0..n).map(|i| (1.0 + i as f64).sin()).collect();
+        let mut lu = ScaledLu {
+            kind: Some(LinearKind::Ldlt),
+            signs: (0..n).map(|i| if i < 8 { 1 } else { -1 }).collect(),
+            single_from: 0,
+            ..Default::default()
+        };
+        lu.factor(&m).unwrap();
+        let x = lu.solve(&m, &b).unwrap();
+        assert_eq!(lu.stats.precision, Some(Precision::Single));
+        // The solve's own bar is 1e-10 (refined until below it); measured
+        // 1e-16–1e-14.
+        let rel = relative_residual(&m, &x, &b);
+        assert!(rel < 1e-10, "single, refined: {rel:e}");
+
+        // Hilbert 10×10: condition ~1.6e13, far beyond f32's 1e7.
+        let n = 10;
+        let h = symmetric(n, |i, j| 1.0 / (1.0 + (i + j) as f64));
+        let b: Vec<f64> = (0..n).map(|i| 1.0 + i as f64).collect();
+        let mut lu = ScaledLu {
+            kind: Some(LinearKind::Ldlt),
+            signs: vec![1; n],
+            single_from: 0,
+            ..Default::default()
+        };
+        lu.factor(&h).unwrap();
+        let x = lu.solve(&h, &b).unwrap();
+        assert_eq!(lu.stats.precision, Some(Precision::Double));
+        // Accepted below 1e-6 (the solve's bar after refinement).
+        let rel = relative_residual(&h, &x, &b);
+        assert!(rel < 1e-6, "after the fallback: {rel:e}");
     }
 }
