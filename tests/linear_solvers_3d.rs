@@ -70,9 +70,8 @@ fn a_failed_ldlt_falls_back_to_lu() {
 }
 
 /// LDLᵀ in single precision, refined in double against the same matrix
-/// (what runs from 50k free unknowns), gives the double factor's solution:
-/// each solve reaches the same 1e-10 relative residual, so only the
-/// round-off through Newton differs. Forced here on the coarse cylinder.
+/// (what runs from 50k free unknowns), gives the double factor's solution.
+/// Forced here on the coarse cylinder.
 #[test]
 fn single_precision_ldlt_gives_the_double_ones_solution() {
     let setup = || {
@@ -95,11 +94,14 @@ fn single_precision_ldlt_gives_the_double_ones_solution() {
     let double = run_3d(setup());
     let (a, b) = (at3(&run.history, 10.0), at3(&double.history, 10.0));
     println!("single: {a:?}\ndouble: {b:?}");
-    // Both take the same steps and Newton iterations, and each solve ends
-    // below a relative residual of 1e-10: measured 1.6e-12 (u_top),
-    // 3.4e-12 (outflow), 9e-14 (p). 1e-8 leaves room for round-off on
-    // other machines; a refinement that stopped at f32's first residual
-    // (1e-7–1e-5) moves Newton's path by more.
+    // Both take the same steps, and each single-precision solve is refined
+    // to a relative residual below 1e-6, which Newton's kept tangent (it
+    // leaves 1e-3–1e-2 of each correction) does not notice: measured
+    // 3.9e-13 (u_top), 2.7e-13 (outflow), 3.5e-14 (p), the round-off of
+    // Newton's stopping point (1e-10). 1e-8 leaves room for other
+    // machines and meshes (the 93k cylinder: 1e-8 against a refinement
+    // to 1e-10); a factor or refinement gone wrong is off by far more or
+    // falls back to double (asserted above).
     let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
     assert_eq!(run.stats.steps, double.stats.steps);
     assert!(rel(a.top_displacement, b.top_displacement) < 1e-8);

@@ -720,10 +720,7 @@ impl Problem3d {
         // against 54 s on the 29k mesh), so keeping it buys less.
         let window = match self.setup.controls.linear {
             LinearKind::Petsc => 1.4,
-            LinearKind::Lu | LinearKind::Ldlt => std::env::var("BIPHASIC_WINDOW")
-                .ok()
-                .and_then(|v| v.parse().ok())
-                .unwrap_or(3.0),
+            LinearKind::Lu | LinearKind::Ldlt => 3.0,
         };
         if self
             .factor_dt

@@ -36,19 +36,27 @@ const SEQUENTIAL_LDLT_BELOW: usize = 20_000;
 /// [`Precision`]) and its triangular solves use every thread. On the 93k
 /// cylinder (83k free, the first 0.5 s) that took the factorizations from
 /// 33.9 s to 20.7 s, the run from 61.5 s to 48.0 s and 1.42 to 1.07 GiB;
-/// the solves, refined once more, took the same 11.4 s. On the 29k one
+/// the solves, refined once more (to 1e-10 then, see [`REFINEMENT`]),
+/// took the same 11.4 s. On the 29k one
 /// (24.6k free, the whole run, two alternated pairs) the factorizations
 /// saved 2–4 s and the solves lost as much: at that size the refinement's
 /// second solve costs what the cheaper factor saves, and faer's parallel
 /// triangular solves lost too (5.7 s against 5.3 s for 177 solves).
 const BIG_LDLT_FROM: usize = 50_000;
 
-/// Refinement rounds a solve may take before it is declared inaccurate
-/// (each is checked), with a double and a single-precision factor: the
-/// first usually needs none, the second one: it leaves a first relative
-/// residual of 1e-7–1e-5 (the 29k cylinder's first 2 s), which each round
-/// multiplies by about as much, to below the 1e-10 that ends the rounds.
-const REFINEMENTS: [usize; 2] = [2, 3];
+/// Refinement of a solve, with a double and with a single-precision factor:
+/// the relative residual that ends it, and the rounds it may take before
+/// the solve is declared inaccurate (above 1e-6, every round checked).
+///
+/// A double factor's first solve is usually below 1e-10 already. A single
+/// one leaves 1e-7–1e-5 (the 29k cylinder's first 2 s: 69% below 1e-6),
+/// which each round multiplies by about as much; it stops at 1e-6, where
+/// modified Newton's kept tangent leaves 1e-3–1e-2 of each correction
+/// undone anyway. Refined to 1e-10 instead, the 93k cylinder's first
+/// 0.5 s took the same 107 Newton iterations and 9 factorizations, and
+/// its solves 13.0 s against 7.6 s; the two runs agree at the output time
+/// to 1e-8 (outflow), 2e-9 (u_top).
+const REFINEMENT: [(f64, usize); 2] = [(1e-10, 2), (1e-6, 3)];
 
 /// The precision LDLᵀ's factor is held in.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
@@ -364,7 +372,7 @@ impl ScaledLu {
     }
 
     /// Solve `A x = b` with the `A` last factored (of `a`'s pattern), check
-    /// the residual, refine while needed ([`REFINEMENTS`]).
+    /// the residual, refine while needed ([`REFINEMENT`]).
     ///
     /// Against the factored values, not `a`'s: modified Newton keeps a
     /// factorization while the caller may already hold a newer tangent (a
@@ -392,7 +400,8 @@ impl ScaledLu {
         let symmetric = self.kind == Some(LinearKind::Ldlt);
         let single = !self.l_values32.is_empty();
         let mut xs = vec![0.0; x.len()];
-        for round in 0..=REFINEMENTS[usize::from(single)] {
+        let (bar, rounds) = REFINEMENT[usize::from(single)];
+        for round in 0..=rounds {
             if factored {
                 for ((v, xi), s) in xs.iter_mut().zip(&x).zip(&self.scale) {
                     *v = xi / s;
@@ -412,7 +421,7 @@ impl ScaledLu {
                 r[i] = b[i] - r[i];
             }
             rel = scaled_norm(&r, &self.scale) / bn;
-            if rel < 1e-10 || round == REFINEMENTS[usize::from(single)] {
+            if rel < bar || round == rounds {
                 break;
             }
             let dx = self.raw_solve(&r);
