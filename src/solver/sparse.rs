@@ -706,10 +706,46 @@ mod tests {
         lu.factor(&m).unwrap();
         let x = lu.solve(&m, &b).unwrap();
         assert_eq!(lu.stats.precision, Some(Precision::Single));
-        // The solve's own bar is 1e-10 (refined until below it); measured
-        // 1e-16–1e-14.
-        let rel = relative_residual(&m, &x, &b);
-        assert!(rel < 1e-10, "single, refined: {rel:e}");
+        // Below the single factor's bar (1e-6) in the solver's norm: the
+        // residual weighted by the scaling D (the p rows are 1e6 smaller
+        // here). Measured 2e-7, from the first solve.
+        let weighted = |x: &[f64]| {
+            let mut r = vec![0.0; n];
+            m.mul(x, &mut r);
+            let norm = |v: &mut dyn Iterator<Item = f64>| v.map(|x| x * x).sum::<f64>().sqrt();
+            norm(
+                &mut r
+                    .iter()
+                    .zip(&b)
+                    .zip(&lu.scale)
+                    .map(|((r, b), s)| (r - b) * s),
+            ) / norm(&mut b.iter().zip(&lu.scale).map(|(b, s)| b * s))
+        };
+        let rel = weighted(&x);
+        assert!(rel < 1e-6, "single, refined: {rel:e}");
+
+        // Hilbert 5×5 (condition 4.8e5) and b = e₀: x = H⁻¹e₀ is the
+        // inverse's first column (25, −300, 1050, −1400, 630), so the f32
+        // factor's first residual is well above the bar (measured 1.5e-5),
+        // and refinement, contracting by ~ε₃₂·cond per round, brings it
+        // below (measured 2.9e-8): the case needs a round and gets there.
+        let n = 5;
+        let h = symmetric(n, |i, j| 1.0 / (1.0 + (i + j) as f64));
+        let b: Vec<f64> = (0..n).map(|i| if i == 0 { 1.0 } else { 0.0 }).collect();
+        let mut lu = ScaledLu {
+            kind: Some(LinearKind::Ldlt),
+            signs: vec![1; n],
+            single_from: 0,
+            ..Default::default()
+        };
+        lu.factor(&h).unwrap();
+        let first = relative_residual(&h, &lu.raw_solve(&b), &b);
+        let x = lu.solve(&h, &b).unwrap();
+        let rel = relative_residual(&h, &x, &b);
+        println!("Hilbert 5×5, single: first solve {first:e}, refined {rel:e}");
+        assert_eq!(lu.stats.precision, Some(Precision::Single));
+        assert!(first > 1e-6, "the case should need refinement: {first:e}");
+        assert!(rel < 1e-6, "refined: {rel:e}");
 
         // Hilbert 10×10: condition ~1.6e13, far beyond f32's 1e7.
         let n = 10;
