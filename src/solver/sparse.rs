@@ -672,6 +672,22 @@ mod tests {
         m
     }
 
+    /// LDLᵀ of `m` with pivot signs `signs`, forced to single precision.
+    fn single_ldlt(m: &SparseMatrix, signs: Vec<i8>) -> ScaledLu {
+        let mut lu = ScaledLu {
+            kind: Some(LinearKind::Ldlt),
+            signs,
+            single_from: 0,
+            ..Default::default()
+        };
+        lu.factor(m).unwrap();
+        lu
+    }
+
+    fn hilbert(n: usize) -> SparseMatrix {
+        symmetric(n, |i, j| 1.0 / (1.0 + (i + j) as f64))
+    }
+
     fn relative_residual(m: &SparseMatrix, x: &[f64], b: &[f64]) -> f64 {
         let mut r = vec![0.0; b.len()];
         m.mul(x, &mut r);
@@ -697,13 +713,7 @@ mod tests {
             _ => 1e-3 * (1.0 + ((i * 7 + j * 3) % 5) as f64),
         });
         let b: Vec<f64> = (0..n).map(|i| (1.0 + i as f64).sin()).collect();
-        let mut lu = ScaledLu {
-            kind: Some(LinearKind::Ldlt),
-            signs: (0..n).map(|i| if i < 8 { 1 } else { -1 }).collect(),
-            single_from: 0,
-            ..Default::default()
-        };
-        lu.factor(&m).unwrap();
+        let mut lu = single_ldlt(&m, (0..n).map(|i| if i < 8 { 1 } else { -1 }).collect());
         let x = lu.solve(&m, &b).unwrap();
         assert_eq!(lu.stats.precision, Some(Precision::Single));
         // Below the single factor's bar (1e-6) in the solver's norm: the
@@ -730,15 +740,9 @@ mod tests {
         // and refinement, contracting by ~ε₃₂·cond per round, brings it
         // below (measured 2.9e-8): the case needs a round and gets there.
         let n = 5;
-        let h = symmetric(n, |i, j| 1.0 / (1.0 + (i + j) as f64));
+        let h = hilbert(n);
         let b: Vec<f64> = (0..n).map(|i| if i == 0 { 1.0 } else { 0.0 }).collect();
-        let mut lu = ScaledLu {
-            kind: Some(LinearKind::Ldlt),
-            signs: vec![1; n],
-            single_from: 0,
-            ..Default::default()
-        };
-        lu.factor(&h).unwrap();
+        let mut lu = single_ldlt(&h, vec![1; n]);
         let first = relative_residual(&h, &lu.raw_solve(&b), &b);
         let x = lu.solve(&h, &b).unwrap();
         let rel = relative_residual(&h, &x, &b);
@@ -749,15 +753,9 @@ mod tests {
 
         // Hilbert 10×10: condition ~1.6e13, far beyond f32's 1e7.
         let n = 10;
-        let h = symmetric(n, |i, j| 1.0 / (1.0 + (i + j) as f64));
+        let h = hilbert(n);
         let b: Vec<f64> = (0..n).map(|i| 1.0 + i as f64).collect();
-        let mut lu = ScaledLu {
-            kind: Some(LinearKind::Ldlt),
-            signs: vec![1; n],
-            single_from: 0,
-            ..Default::default()
-        };
-        lu.factor(&h).unwrap();
+        let mut lu = single_ldlt(&h, vec![1; n]);
         let x = lu.solve(&h, &b).unwrap();
         assert_eq!(lu.stats.precision, Some(Precision::Double));
         // Accepted below 1e-6 (the solve's bar after refinement).
