@@ -89,6 +89,9 @@ pub enum Command {
         /// mesh to run the paper's cylinder case on (default: the case's own)
         #[arg(long)]
         mesh: Option<PathBuf>,
+        /// run one flow model only (default: forchheimer, then darcy)
+        #[arg(long, value_parser = ["forchheimer", "darcy"])]
+        flow: Option<String>,
         /// override a case key, e.g. --set time.rtol=1e-4
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
@@ -156,7 +159,12 @@ pub fn run(cli: Cli) -> Result<()> {
         ),
         Command::Check { case, set } => crate::app::check::command(&case, &overrides(&set)?),
         Command::MeshInfo { mesh } => crate::app::info::mesh_info(&mesh),
-        Command::Bench3d { mesh, set } => bench_3d(mesh.as_deref(), &overrides(&set)?),
+        Command::Bench3d { mesh, flow, set } => bench_3d(
+            mesh.as_deref(),
+            flow.as_deref(),
+            &overrides(&set)?,
+            &mut report,
+        ),
         Command::Laws => {
             print!("{}", crate::app::info::laws_table());
             Ok(())

@@ -283,3 +283,28 @@ fn an_out_that_is_a_file_is_named_and_t_end_is_reached() {
     let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
     assert!(summary.contains("\"t_reached\": 100.0"), "{summary}");
 }
+
+/// `bench-3d --flow` runs that model alone, `-v` reports every step as it
+/// is taken, and the table compares with the 1D column at every bench time
+/// (the coarse cylinder: a few seconds).
+#[test]
+fn bench_3d_runs_one_flow_with_its_steps() {
+    let o = biphasic(&[
+        "bench-3d",
+        "--mesh",
+        "meshes/cylinder_coarse.msh",
+        "--flow",
+        "darcy",
+        "-v",
+    ]);
+    assert_exit(&o, 0);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("\ndarcy: "), "{out}");
+    assert!(!out.contains("forchheimer"), "{out}");
+    assert!(out.contains("darcy step    1: t = "), "{out}");
+    for t in ["      1 ", "     10 ", "    100 ", "  worst "] {
+        assert!(out.contains(t), "no row {t:?} in\n{out}");
+    }
+    let o = biphasic(&["bench-3d", "--flow", "stokes"]);
+    assert_exit(&o, 2);
+}

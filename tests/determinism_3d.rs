@@ -1,4 +1,6 @@
-//! Parallel assembly with a deterministic scatter: two runs give identical files.
+//! Parallel assembly with a deterministic scatter: two runs, one on one
+//! thread and one on two, give identical files (the elements' sums are
+//! added in element order whatever the thread count).
 
 mod common;
 use common::scratch_dir;
@@ -21,6 +23,7 @@ fn two_runs_write_identical_results() {
                 "output.times=[3.0]",
             ])
             .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .env("RAYON_NUM_THREADS", if k == 0 { "1" } else { "2" })
             .output()
             .unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

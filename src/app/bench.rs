@@ -7,6 +7,7 @@ use crate::case::{self};
 use crate::confined1d::{self, Setup};
 use crate::error::{Error, Result};
 use crate::material::NamedBeta;
+use crate::report::Reporter;
 use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -175,7 +176,14 @@ pub fn bench(path: &Path, repeat: usize, set: &[(String, String)]) -> Result<()>
 /// its kink and the hold.
 pub const BENCH_3D_TIMES: [f64; 6] = [1.0, 5.0, 10.0, 20.0, 50.0, 100.0];
 
-pub fn bench_3d(mesh: Option<&Path>, set: &[(String, String)]) -> Result<()> {
+/// `flow`: one flow model, or both (Tek's Forchheimer, then Darcy). With
+/// `-v` every step is reported as it is taken: a big mesh runs for an hour.
+pub fn bench_3d(
+    mesh: Option<&Path>,
+    flow: Option<&str>,
+    set: &[(String, String)],
+    report: &mut Reporter,
+) -> Result<()> {
     // Under mpirun every rank runs the 3D solve with the others (and the
     // cheap 1D reference alone); rank 0 prints.
     let world = crate::parallel::world();
@@ -204,7 +212,11 @@ pub fn bench_3d(mesh: Option<&Path>, set: &[(String, String)]) -> Result<()> {
         "errors against the 1D column (641 nodes, rtol 1e-8): u_top relative to the 1D value, the outflow\n\
          to max(|Q|, 1% of its peak), p(0) and psc(0) to max(|.|, 1% of the load); J(0) and <f> absolute"
     );
-    for flow in ["forchheimer", "darcy"] {
+    let flows = match flow {
+        Some(f) => vec![f],
+        None => vec!["forchheimer", "darcy"],
+    };
+    for flow in flows {
         let mut o = set.to_vec();
         o.push(("model.flow".into(), flow.into()));
         if let Some(mesh) = mesh {
@@ -224,7 +236,23 @@ pub fn bench_3d(mesh: Option<&Path>, set: &[(String, String)]) -> Result<()> {
             });
         }
         let mut pb = crate::physics::Problem3d::new(setup)?;
-        let run = crate::physics::stepping::run(&mut pb, &mut |_, _, _, _| Ok(()), &mut |_, _| {});
+        let clock = std::time::Instant::now();
+        let mut on_step = |row: Option<&crate::physics::stepping::Row3d>,
+                           s: &crate::physics::stepping::Stats3d| {
+            report.detail(match row {
+                Some(row) => format!(
+                    "{flow} step {:>4}: t = {:.4e} s, dt = {:.2e} s, {} Newton ({} in all), {:.0} s",
+                    s.steps,
+                    row.row.t,
+                    row.dt,
+                    row.newton,
+                    s.newton_iterations,
+                    clock.elapsed().as_secs_f64()
+                ),
+                None => format!("{flow} step rejected ({} so far)", s.rejected_steps),
+            })
+        };
+        let run = crate::physics::stepping::run(&mut pb, &mut |_, _, _, _| Ok(()), &mut on_step);
         if let Some(e) = run.failure {
             return Err(e);
         }

@@ -549,9 +549,14 @@ impl Problem3d {
                 for (l, &g) in self.dofs[e].iter().enumerate() {
                     r[g] += re[l];
                 }
-                if tangent {
-                    scatter(&mut self.matrix.values, &self.positions[e], &buffer[k]);
-                }
+            }
+            if tangent && outcome.is_ok() {
+                scatter(
+                    &mut self.matrix.values,
+                    &self.positions,
+                    &own[start..end],
+                    &buffer[..end - start],
+                );
             }
             start = end;
         }
@@ -967,13 +972,33 @@ fn corner_centroid(mesh: &Mesh, t: &[usize; 10]) -> [f64; 3] {
     [c.x, c.y, c.z]
 }
 
-fn scatter(values: &mut [f64], pos: &[u32], ke: &LocalMatrix) {
-    for c in 0..LOCAL_DOFS {
-        for r in 0..LOCAL_DOFS {
-            let p = pos[c * LOCAL_DOFS + r];
-            if p != u32::MAX {
-                values[p as usize] += ke[(r, c)];
+/// Add a chunk's element matrices into the tangent's values, in element
+/// order. The values are split between the threads by index, and each
+/// thread walks the whole chunk adding the entries that fall in its part:
+/// every value still receives its terms in element order, so the sums do
+/// not depend on the thread count. (On the 29k cylinder's first 3 s the
+/// scatter was 0.22–0.24 s of a 5–6 s assembly on one thread; in two,
+/// 0.16–0.19 s instead of running alone while the other thread waits.)
+fn scatter(values: &mut [f64], positions: &[Vec<u32>], elements: &[usize], ke: &[LocalMatrix]) {
+    let part = values
+        .len()
+        .div_ceil(rayon::current_num_threads().max(1))
+        .max(1);
+    values
+        .par_chunks_mut(part)
+        .enumerate()
+        .for_each(|(j, slice)| {
+            let lo = (j * part) as u32;
+            let hi = lo + slice.len() as u32;
+            for (&e, k) in elements.iter().zip(ke) {
+                // `positions` and the column-major 34×34 block share one
+                // index, column · 34 + row; u32::MAX (not free) is never
+                // inside a part
+                for (&p, &v) in positions[e].iter().zip(k.as_slice()) {
+                    if p >= lo && p < hi {
+                        slice[(p - lo) as usize] += v;
+                    }
+                }
             }
-        }
-    }
+        });
 }
