@@ -8,15 +8,22 @@
 //!   PETSc's matrix, vectors, preconditioner and Krylov iterations (each
 //!   rank owns a contiguous block of rows), and the VTK output (each rank
 //!   writes the piece of its elements, rank 0 the `.pvtu` that joins them).
-//! - What is replicated: the mesh, the state vectors, the time stepping and
-//!   Newton's decisions. Each rank's element sums are added up on every
-//!   rank (an allreduce of the residual, and of the tangent's values when
-//!   one is assembled), so every rank holds the same numbers and takes the
-//!   same steps without further messages. That costs an allreduce of the
-//!   whole matrix per tangent instead of an exchange of the interface rows
-//!   alone, and every rank keeps the whole mesh and matrix: it scales the
-//!   work (assembly and the Krylov solve), not the memory of one rank. A
-//!   distributed state with ghost exchange is the next step (README).
+//! - The tangent: each rank sends the others the values of their rows
+//!   that its elements added to (the interface rows, [`Interface`]) and
+//!   adds what it receives into its own rows, so each holds the whole sums
+//!   of the rows it gives PETSc (9,777 values per tangent on the coarse
+//!   cylinder, of 129,226). The direct LU that a failed Krylov solve falls
+//!   back to needs the whole matrix: from then on the tangent is added up
+//!   over the ranks (an allreduce of every value).
+//! - What is replicated: the mesh, the matrix's pattern and value array
+//!   (each rank's holds its own rows' sums and its own elements' part of
+//!   the rest), the state vectors, the time stepping and Newton's
+//!   decisions. The residual is added up on every rank (an allreduce of
+//!   one vector) and every rank gets the whole solution back, so every
+//!   rank takes the same steps without further messages. It scales the
+//!   work (assembly and the Krylov solve) and exchanges only the interface
+//!   of the matrix, not the memory of one rank: a pattern of each rank's
+//!   own rows and a distributed state are the next step (README).
 //! - Every decision that could differ between ranks is agreed on
 //!   collectively: an element failure anywhere fails the assembly on all
 //!   ranks (with that element's data), an interrupt on any rank stops all
@@ -218,6 +225,13 @@ pub fn sum(values: &mut [f64]) -> Result<()> {
     reduce(values, Op::Sum)
 }
 
+/// The sum of `value` over the ranks.
+pub fn sum_one(value: f64) -> Result<f64> {
+    let mut v = [value];
+    sum(&mut v)?;
+    Ok(v[0])
+}
+
 /// The largest of `value` over the ranks.
 pub fn max(value: f64) -> Result<f64> {
     let mut v = [value];
@@ -274,6 +288,90 @@ pub fn agree(outcome: Result<()>, what: &str) -> Result<()> {
     })
 }
 
+/// The tangent's values that an MPI run's ranks exchange. A rank's
+/// elements add to the rows of their nodes, and some of those rows belong
+/// to another rank (the interface: the nodes its elements share with
+/// another part); that rank needs the sums. Each rank sends every other
+/// the values of that rank's rows its own elements touched, and adds what
+/// it receives into its own rows: then each rank holds the whole sums of
+/// its own rows, and only those (the rest of its array is its own
+/// elements' part alone). The lists are worked out once from the mesh,
+/// the partition and the pattern, which every rank holds, so sender and
+/// receiver agree on them without messages.
+#[derive(Clone, Debug, Default)]
+pub struct Interface {
+    /// per rank: the value positions sent to it (ascending; none to itself)
+    send: Vec<Vec<u32>>,
+    /// per rank: the value positions its values are added to (ascending)
+    recv: Vec<Vec<u32>>,
+}
+
+impl Interface {
+    /// `parts`: each element's rank; `positions`: each element's value
+    /// positions (`u32::MAX`: not free); `row_of`: the row of each value
+    /// position; `row_owner`: the rank of each row.
+    pub fn new(
+        world: World,
+        parts: &[u32],
+        positions: &[Vec<u32>],
+        row_of: &[usize],
+        row_owner: &[u32],
+    ) -> Self {
+        let me = world.rank as u32;
+        let mut send = vec![Vec::new(); world.size];
+        let mut recv = vec![Vec::new(); world.size];
+        for (&p, pos) in parts.iter().zip(positions) {
+            for &k in pos.iter().filter(|&&k| k != u32::MAX) {
+                let q = row_owner[row_of[k as usize]];
+                if p == me && q != me {
+                    send[q as usize].push(k);
+                } else if q == me && p != me {
+                    recv[p as usize].push(k);
+                }
+            }
+        }
+        for list in send.iter_mut().chain(recv.iter_mut()) {
+            list.sort_unstable();
+            list.dedup();
+        }
+        Self { send, recv }
+    }
+
+    /// How many values this rank sends and receives per exchange.
+    pub fn sizes(&self) -> (usize, usize) {
+        let count = |l: &[Vec<u32>]| l.iter().map(Vec::len).sum();
+        (count(&self.send), count(&self.recv))
+    }
+
+    /// Add the other ranks' parts of this rank's rows into `values`, rank
+    /// by rank in rank order (the same sums on every run). Collective.
+    pub fn exchange(&self, values: &mut [f64]) -> Result<()> {
+        let send: Vec<Vec<f64>> = self
+            .send
+            .iter()
+            .map(|l| l.iter().map(|&k| values[k as usize]).collect())
+            .collect();
+        let counts: Vec<usize> = self.recv.iter().map(Vec::len).collect();
+        let got = all_to_all(&send, &counts)?;
+        for (&k, v) in self.recv.iter().flatten().zip(got) {
+            values[k as usize] += v;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(feature = "petsc")]
+fn all_to_all(send: &[Vec<f64>], recv_counts: &[usize]) -> Result<Vec<f64>> {
+    crate::solver::petsc::mpi::all_to_all(send, recv_counts)
+}
+
+#[cfg(not(feature = "petsc"))]
+fn all_to_all(send: &[Vec<f64>], recv_counts: &[usize]) -> Result<Vec<f64>> {
+    // One rank sends nothing and receives nothing.
+    assert!(send.iter().all(Vec::is_empty) && recv_counts.iter().all(|&n| n == 0));
+    Ok(Vec::new())
+}
+
 #[derive(Clone, Copy)]
 pub(crate) enum Op {
     Sum,
@@ -309,5 +407,47 @@ mod tests {
             code: 4,
         };
         assert_eq!(agree(Err(no), "x").unwrap_err().exit_code(), 4);
+    }
+
+    /// Three ranks, one element each, on a pattern of six values in four
+    /// rows. What each rank sends another is exactly what that rank,
+    /// working out its own lists alone, expects to receive from it, and a
+    /// rank receives only into its own rows.
+    #[test]
+    fn interface_lists_agree_between_sender_and_receiver() {
+        let parts = [0u32, 1, 2];
+        let row_of = [0usize, 1, 1, 2, 3, 3];
+        let row_owner = [0u32, 0, 1, 2];
+        let positions = vec![
+            vec![0, 1, u32::MAX, 3],
+            vec![1, 2, 3, 4],
+            vec![2, 4, 5, u32::MAX],
+        ];
+        let lists: Vec<Interface> = (0..3)
+            .map(|rank| {
+                let w = World { rank, size: 3 };
+                Interface::new(w, &parts, &positions, &row_of, &row_owner)
+            })
+            .collect();
+        for (r, from) in lists.iter().enumerate() {
+            assert!(from.send[r].is_empty() && from.recv[r].is_empty());
+            for (q, to) in lists.iter().enumerate() {
+                assert_eq!(from.send[q], to.recv[r], "rank {r} to rank {q}");
+                for &k in &to.recv[r] {
+                    assert_eq!(row_owner[row_of[k as usize]] as usize, q);
+                }
+            }
+        }
+        // Rank 1's element adds to row 1 (rank 0's: values 1, 2), its own
+        // row 2 (value 3) and row 3 (rank 2's: value 4); rank 2's element
+        // to row 1 (value 2); rank 0's to row 2 (rank 1's: value 3).
+        assert_eq!(lists[1].send, vec![vec![1, 2], vec![], vec![4]]);
+        assert_eq!(lists[0].recv, vec![vec![], vec![1, 2], vec![2]]);
+        assert_eq!(lists[0].sizes(), (1, 3));
+        // One process exchanges nothing.
+        let one = Interface::new(World::SERIAL, &[0, 0, 0], &positions, &row_of, &[0; 4]);
+        let mut v = vec![1.0; 6];
+        one.exchange(&mut v).unwrap();
+        assert_eq!((one.sizes(), v), ((0, 0), vec![1.0; 6]));
     }
 }

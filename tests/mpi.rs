@@ -66,36 +66,7 @@ fn two_processes_give_the_answer_of_one() {
     let (code, err) = mpirun(&args(two.to_str().unwrap(), &set));
     assert_eq!(code, Some(0), "two processes: {err}");
 
-    // The histories at the output times (the step sequences may differ).
-    let (head, rows1) = read_history(&one);
-    let (_, rows2) = read_history(&two);
-    let row_at = |rows: &[Vec<f64>], t: f64| -> Vec<f64> {
-        rows.iter()
-            .find(|r| (r[0] - t).abs() < 1e-9)
-            .unwrap_or_else(|| panic!("no row at t = {t}"))
-            .clone()
-    };
-    for t in [2.0, 4.0] {
-        let (a, b) = (row_at(&rows1, t), row_at(&rows2, t));
-        for name in ["top_displacement", "top_outflow", "p_bottom"] {
-            let c = column(&head, name);
-            let rel = (a[c] - b[c]).abs() / a[c].abs();
-            // Newton stops each run at a correction below 0.1 error
-            // weights (rtol 1e-4): each run's algebraic error is ≤ 1e-5 of
-            // the value, so two runs with different preconditioners may
-            // differ by 2e-5. Measured on the default mesh over the 100 s
-            // run: at most 2.1e-6 (u_top at 10 s). 5e-5 adds room for a
-            // step sequence that differs by a rejection; a lost or doubled
-            // element, a row summed twice or a wrong Schur block are off
-            // by 1e-2 or more.
-            assert!(
-                rel < 5e-5,
-                "{name} at t = {t}: {} vs {} ({rel:.1e})",
-                a[c],
-                b[c]
-            );
-        }
-    }
+    same_histories(&one, &two, &[2.0, 4.0]);
 
     // Rank 0 writes the run's files; the summary says two processes.
     let summary: serde_json::Value =
@@ -112,6 +83,17 @@ fn two_processes_give_the_answer_of_one() {
     assert!(
         part["method"].as_str().unwrap().starts_with("PT-Scotch") && shared < bisection,
         "{part}"
+    );
+    // Each tangent exchanges the values of the interface rows only (the
+    // shared nodes' rows, which belong to one of the two ranks): 9,777 of
+    // the 129,226 values here. A whole-matrix exchange, or none (the
+    // answers above would then be off), fails this.
+    let exchanged = &part["tangent_values_sent_received"];
+    let total = exchanged[0].as_u64().unwrap() + exchanged[1].as_u64().unwrap();
+    let nonzeros = summary["nonzeros"].as_u64().unwrap();
+    assert!(
+        total > 0 && total * 5 < nonzeros,
+        "{exchanged} of {nonzeros}"
     );
 
     // Every output time is a .pvtu in the collection, naming two pieces
@@ -143,6 +125,65 @@ fn two_processes_give_the_answer_of_one() {
         }
     }
     assert!(!Path::new(&two).join("result_0000.vtu").exists());
+}
+
+/// The histories of two runs agree at `times` on u_top, the outflow and p(0).
+fn same_histories(one: &Path, two: &Path, times: &[f64]) {
+    // The step sequences may differ: compare at the output times.
+    let (head, rows1) = read_history(one);
+    let (_, rows2) = read_history(two);
+    let row_at = |rows: &[Vec<f64>], t: f64| -> Vec<f64> {
+        rows.iter()
+            .find(|r| (r[0] - t).abs() < 1e-9)
+            .unwrap_or_else(|| panic!("no row at t = {t}"))
+            .clone()
+    };
+    for &t in times {
+        let (a, b) = (row_at(&rows1, t), row_at(&rows2, t));
+        for name in ["top_displacement", "top_outflow", "p_bottom"] {
+            let c = column(&head, name);
+            let rel = (a[c] - b[c]).abs() / a[c].abs();
+            // Newton stops each run at a correction below 0.1 error
+            // weights (rtol 1e-4): each run's algebraic error is ≤ 1e-5 of
+            // the value, so two runs with different preconditioners may
+            // differ by 2e-5. Measured on the default mesh over the 100 s
+            // run: at most 2.1e-6 (u_top at 10 s). 5e-5 adds room for a
+            // step sequence that differs by a rejection; a lost or doubled
+            // element, a row summed twice or a wrong Schur block are off
+            // by 1e-2 or more.
+            assert!(
+                rel < 5e-5,
+                "{name} at t = {t}: {} vs {} ({rel:.1e})",
+                a[c],
+                b[c]
+            );
+        }
+    }
+}
+
+/// A Krylov solve that fails under mpirun falls back to LU on every rank
+/// at once, which needs the whole matrix on each: the tangent is then
+/// added up over the ranks instead of exchanged on the interface. The
+/// answer is the one-process run's.
+#[test]
+fn a_failed_krylov_solve_under_mpirun_falls_back_to_lu() {
+    let one = scratch_dir("mpi_fallback_one");
+    let two = scratch_dir("mpi_fallback_two");
+    let common = [COARSE, "time.t_end=2", "output.times=[0, 1, 2]"];
+    let (code, err, _) = run_cli(&args(one.to_str().unwrap(), &common));
+    assert_eq!(code, Some(0), "one process: {err}");
+    let mut set = common.to_vec();
+    set.extend([
+        "solver.linear=\"petsc\"",
+        "solver.petsc_options=\"-ksp_max_it 1\"",
+    ]);
+    let (code, err) = mpirun(&args(two.to_str().unwrap(), &set));
+    assert_eq!(code, Some(0), "two processes: {err}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(two.join("summary.json")).unwrap()).unwrap();
+    let why = summary["linear_fallback"].as_str().unwrap_or_default();
+    assert!(why.contains("DIVERGED_ITS"), "{summary}");
+    same_histories(&one, &two, &[1.0, 2.0]);
 }
 
 #[test]

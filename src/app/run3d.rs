@@ -153,6 +153,14 @@ pub fn run(
             pb.world.size, part.method, part.interface_nodes, part.bisection_interface_nodes
         ));
     }
+    if let Some(interface) = &pb.interface {
+        let (sent, received) = interface.sizes();
+        report.line(format!(
+            "each tangent: rank 0 sends {sent} and receives {received} of the {} values \
+             (its interface rows)",
+            pb.matrix.nnz()
+        ));
+    }
     std::fs::create_dir_all(out).map_err(|e| crate::error::Error::io(out, e))?;
     // DESIGN: the folder is never without a valid summary and history: a
     // "running" summary first, then the history rewritten (atomically) at
@@ -289,6 +297,7 @@ pub fn run(
             "method": p.method,
             "interface_nodes": p.interface_nodes,
             "bisection_interface_nodes": p.bisection_interface_nodes,
+            "tangent_values_sent_received": pb.interface.as_ref().map(|i| i.sizes()),
         })),
         "unknowns": pb.n,
         "free_unknowns": pb.n_free,

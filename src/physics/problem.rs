@@ -213,6 +213,11 @@ pub struct Problem3d {
     pub own_elements: Vec<usize>,
     /// how the elements were split in an MPI run (`None` in one process)
     pub partition: Option<crate::parallel::Partition>,
+    /// the tangent values this rank exchanges with the others in an MPI
+    /// run (`None` in one process), and the rank owning each free
+    /// unknown's row (PETSc's split, `Layout::node_owner`)
+    pub interface: Option<crate::parallel::Interface>,
+    row_owner: Vec<u32>,
 }
 
 /// Elements assembled in parallel between two in-order scatters.
@@ -401,6 +406,33 @@ impl Problem3d {
         } else {
             ((0..mesh.tets.len()).collect(), Vec::new(), None)
         };
+        // A row belongs to the rank of its node, as PETSc's rows do
+        // (`solver::petsc`, Map::new): a u row to its node's, a pressure
+        // row to its vertex's.
+        let row_owner: Vec<u32> = if world.size > 1 {
+            free_first
+                .iter()
+                .map(|&g| {
+                    let node = if g < n_u {
+                        g / 3
+                    } else {
+                        vertex_nodes[g - n_u]
+                    };
+                    node_owner[node]
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let interface = partition.as_ref().map(|p| {
+            crate::parallel::Interface::new(
+                world,
+                &p.parts,
+                &positions,
+                &matrix.row_idx,
+                &row_owner,
+            )
+        });
         let volume: f64 = geometry.iter().map(|g| g.volume()).sum();
         let length_scale = volume.cbrt();
         let hm = setup.mixture.solid.hm();
@@ -462,6 +494,8 @@ impl Problem3d {
             world,
             own_elements,
             partition,
+            interface,
+            row_owner,
         })
     }
 
@@ -579,11 +613,22 @@ impl Problem3d {
             self.operators
                 .residual(mesh, x, &time, history.dt_eff, &mut r);
         }
-        if tangent && root {
+        // In an MPI run PETSc's solver needs each rank's own rows only:
+        // the interface values are exchanged and each rank adds the
+        // boundary operators' entries of its own rows. A direct solver
+        // (the LU an MPI run falls back to) needs the whole matrix on every
+        // rank: the element sums are added up everywhere and rank 0 adds
+        // the operators once.
+        let exchange = self
+            .interface
+            .as_ref()
+            .filter(|_| self.setup.controls.linear == LinearKind::Petsc);
+        if tangent && (root || exchange.is_some()) {
             let symmetric = self.setup.controls.linear == LinearKind::Ldlt;
             let mut sink = FreeTangent {
                 free: &self.free,
                 matrix: &mut self.matrix,
+                rows_of: exchange.map(|_| (self.row_owner.as_slice(), self.world.rank as u32)),
             };
             self.operators.tangent(mesh, x, &time, symmetric, &mut sink);
         }
@@ -591,7 +636,11 @@ impl Problem3d {
             let lost = |e: Error| SolveFailure::Linear(e.to_string());
             crate::parallel::sum(&mut r).map_err(lost)?;
             if tangent {
-                crate::parallel::sum(&mut self.matrix.values).map_err(lost)?;
+                match exchange {
+                    Some(interface) => interface.exchange(&mut self.matrix.values),
+                    None => crate::parallel::sum(&mut self.matrix.values),
+                }
+                .map_err(lost)?;
             }
         }
         self.assembly_seconds += clock.elapsed().as_secs_f64();
@@ -915,12 +964,16 @@ impl crate::solver::newton::NewtonSystem for ImplicitStep<'_> {
 struct FreeTangent<'a> {
     free: &'a [usize],
     matrix: &'a mut SparseMatrix,
+    /// in an MPI run that exchanges interface values: each free row's
+    /// rank and this one (only its own rows are added)
+    rows_of: Option<(&'a [u32], u32)>,
 }
 
 impl crate::bc::TangentSink for FreeTangent<'_> {
     fn add(&mut self, row: usize, col: usize, value: f64) {
         let (r, c) = (self.free[row], self.free[col]);
-        if r != usize::MAX && c != usize::MAX {
+        let mine = |r: usize| self.rows_of.is_none_or(|(owner, me)| owner[r] == me);
+        if r != usize::MAX && c != usize::MAX && mine(r) {
             let pos = self
                 .matrix
                 .position(r, c)

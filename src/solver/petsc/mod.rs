@@ -27,10 +27,12 @@
 //!   nodes' u rows then its free pressures, `[u₀ p₀ u₁ p₁ …]`, so each
 //!   rank's rows are contiguous as PETSc's MPIAIJ needs, and its field
 //!   split index sets, near-null-space coordinates and Schur mass rows are
-//!   its share of the same. With one rank this is the order above. Every
-//!   rank holds the whole assembled matrix (the replicated state), hands
-//!   PETSc its rows only, and gets the whole solution back (an allreduce
-//!   of each rank's rows).
+//!   its share of the same. With one rank this is the order above. Each
+//!   rank's matrix holds the whole sums of its own rows only (the
+//!   interface values are exchanged, `crate::parallel::Interface`): it
+//!   hands PETSc those rows, computes its part of the scales, traces and
+//!   residual norms from them (the parts are added up over the ranks), and
+//!   gets the whole solution back (an allreduce of each rank's rows).
 //! - Scaling. In SI units the u and p blocks differ by ~1e20, so the system
 //!   is scaled symmetrically, `S A S` with `S = diag(s_u I, s_p I)` and
 //!   `s = 1/sqrt(mean |a_ii|)` over each field. One factor per field, not
@@ -106,6 +108,15 @@ pub const ACCEPT: f64 = 1e-6;
 
 static INSTANCES: AtomicUsize = AtomicUsize::new(0);
 
+/// `values` ← their sums over the run's `size` ranks, with the PETSc lock
+/// held (`crate::parallel::sum` would take it again).
+fn sum_over_ranks(g: &Guard, size: usize, values: &mut [f64]) -> Result<()> {
+    if size > 1 {
+        mpi::allreduce_locked(g, values, crate::parallel::Op::Sum)?;
+    }
+    Ok(())
+}
+
 /// The map from the free unknowns to PETSc's rows, and the CSR pattern.
 ///
 /// In an MPI run each rank owns a contiguous block of rows: its nodes'
@@ -147,6 +158,8 @@ struct Map {
     p_range: (usize, usize),
     /// this rank's nodes, in the order of its rows
     local_nodes: Vec<usize>,
+    /// the number of ranks
+    size: usize,
 }
 
 impl Map {
@@ -157,7 +170,7 @@ impl Map {
     /// the solid's modulus (as the Stokes Schur complement is the pressure
     /// mass over the viscosity), while selfp's diagonal approximation of
     /// `A_uu⁻¹` makes it Laplacian-like. `c` is `-schur_mass`.
-    fn schur_mass(&self, s_p: f64, c: f64) -> Vec<f64> {
+    fn schur_mass(&self, g: &Guard, s_p: f64, c: f64) -> Result<Vec<f64>> {
         let find = |r: usize, col: usize| -> Option<usize> {
             let (s, e) = (self.ptr[r] as usize, self.ptr[r + 1] as usize);
             self.col[s..e]
@@ -165,11 +178,17 @@ impl Map {
                 .ok()
                 .map(|i| s + i)
         };
+        // This rank's part of the trace, from its own rows: in an MPI run
+        // the pairs of a p row and a u row on different ranks (the
+        // interface's) are left out, whose values sit on two ranks. α only
+        // scales a preconditioner, so they change the Krylov iterations a
+        // little, not the answer.
         let mut trace_selfp = 0.0;
-        for &j in &self.p_rows {
+        let own = |i: usize| (self.rows.0..self.rows.1).contains(&i);
+        for &j in &self.p_rows[self.p_range.0..self.p_range.1] {
             for k in self.ptr[j] as usize..self.ptr[j + 1] as usize {
                 let i = self.col[k] as usize;
-                if self.row_is_p[i] {
+                if self.row_is_p[i] || !own(i) {
                     continue;
                 }
                 let d = self.u_diag[i];
@@ -180,6 +199,10 @@ impl Map {
                 }
             }
         }
+        let mut trace_selfp = [trace_selfp];
+        sum_over_ranks(g, self.size, &mut trace_selfp)?;
+        let trace_selfp = trace_selfp[0];
+        // the mass matrix is known on every rank: its whole trace
         let mut trace_mass = 0.0;
         for r in 0..self.p_ptr.len() - 1 {
             for k in self.p_ptr[r] as usize..self.p_ptr[r + 1] as usize {
@@ -198,11 +221,12 @@ impl Map {
                 "schur_mass: c = {c}, trace selfp {trace_selfp:.3e}, trace mass {trace_mass:.3e}"
             );
         }
-        self.p_src
+        Ok(self
+            .p_src
             .iter()
             .zip(&self.mass)
             .map(|(&k, &m)| self.val[k] + c * alpha * m * s_p * s_p)
-            .collect()
+            .collect())
     }
 
     fn new(layout: &Layout, a: &SparseMatrix, world: crate::parallel::World) -> Result<Self> {
@@ -388,6 +412,7 @@ impl Map {
             local_u: 3 * nodes_of[me],
             p_range: (p_base[me], p_base[me + 1]),
             local_nodes,
+            size,
         })
     }
 
@@ -499,7 +524,7 @@ impl PetscKrylov {
         self.forcing =
             wrap::option_real(g, &self.prefix, "-eisenstat_walker")?.unwrap_or(1.0) != 0.0;
         let schur = if self.schur_mass > 0.0 {
-            let v = map.schur_mass(self.scale.1, self.schur_mass);
+            let v = map.schur_mass(g, self.scale.1, self.schur_mass)?;
             let m = Matrix::aij(g, map.n_p(), map.p_range, &map.p_ptr, &map.p_col, &v)?;
             petsc!(PCFieldSplitSetSchurPre(
                 pc,
@@ -558,17 +583,23 @@ impl LinearSolver for PetscKrylov {
             self.map = Some(Map::new(&self.layout, a, self.world)?);
         }
         let map = self.map.as_mut().expect("set above");
-        // One scale per field: 1/sqrt(mean |a_ii|).
-        let (mut sum, mut cnt) = ([0.0f64; 2], [0usize; 2]);
+        // One scale per field: 1/sqrt(mean |a_ii|), over every rank's own
+        // rows (the only ones whose sums it holds).
+        let (lo, hi) = map.rows;
+        let mut sums = [0.0f64; 4];
         for j in 0..a.n {
+            if !(lo..hi).contains(&map.row_of[j]) {
+                continue;
+            }
             let f = map.is_p[j] as usize;
             if let Some(k) = a.position(j, j) {
-                sum[f] += a.values[k].abs();
+                sums[f] += a.values[k].abs();
             }
-            cnt[f] += 1;
+            sums[2 + f] += 1.0;
         }
+        sum_over_ranks(&g, self.world.size, &mut sums)?;
         let s = |f: usize| {
-            let m = sum[f] / cnt[f].max(1) as f64;
+            let m = sums[f] / sums[2 + f].max(1.0);
             if m > 0.0 && m.is_finite() {
                 1.0 / m.sqrt()
             } else {
@@ -582,14 +613,19 @@ impl LinearSolver for PetscKrylov {
         for j in 0..a.n {
             col_of[a.col_ptr[j]..a.col_ptr[j + 1]].fill(j);
         }
-        for (v, &k) in map.val.iter_mut().zip(&map.src) {
+        let own = map.ptr[lo] as usize..map.ptr[hi] as usize;
+        for (v, &k) in map.val[own.clone()].iter_mut().zip(&map.src[own.clone()]) {
             *v = if k == usize::MAX {
                 1.0
             } else {
                 a.values[k] * sf(map.is_p[a.row_idx[k]]) * sf(map.is_p[col_of[k]])
             };
         }
-        if map.val.iter().any(|v| !v.is_finite()) {
+        // Agreed: a rank that returned alone would leave the others
+        // waiting in PETSc's next collective call.
+        let mut bad = [map.val[own].iter().any(|v| !v.is_finite()) as u8 as f64];
+        sum_over_ranks(&g, self.world.size, &mut bad)?;
+        if bad[0] > 0.0 {
             return Err(Error::LinearSolve(
                 "the tangent matrix has non-finite entries".into(),
             ));
@@ -603,7 +639,7 @@ impl LinearSolver for PetscKrylov {
             let o = self.objects.as_mut().expect("checked");
             o.a.set_values(&g, map.rows, &map.ptr, &map.col, &map.val)?;
             if let Some(m) = o.schur.as_mut() {
-                let v = map.schur_mass(self.scale.1, self.schur_mass);
+                let v = map.schur_mass(&g, self.scale.1, self.schur_mass)?;
                 m.set_values(&g, map.p_range, &map.p_ptr, &map.p_col, &v)?;
             }
             self.map = Some(map);
@@ -682,14 +718,16 @@ impl LinearSolver for PetscKrylov {
         // factorization (a step that converged right after it decided to
         // refactor), and against that the kept operator's exact solution
         // left 4.7e-2 (the 29k mesh, Darcy), which looked like a failed solve.
+        // Each rank its own rows, added up.
         let mut r2 = 0.0;
-        for (row, &bi) in b_scaled.iter().enumerate() {
-            let (lo, hi) = (map.ptr[row] as usize, map.ptr[row + 1] as usize);
-            let ax: f64 = (lo..hi)
+        for (row, &bi) in b_scaled.iter().enumerate().take(hi).skip(lo) {
+            let (s, e) = (map.ptr[row] as usize, map.ptr[row + 1] as usize);
+            let ax: f64 = (s..e)
                 .map(|k| map.val[k] * x_scaled[map.col[k] as usize])
                 .sum();
             r2 += (bi - ax).powi(2);
         }
+        let r2 = crate::parallel::sum_one(r2)?;
         let bn = b_scaled.iter().map(|v| v * v).sum::<f64>().sqrt();
         let rel = if bn > 0.0 { r2.sqrt() / bn } else { 0.0 };
         self.stats.solve_seconds += clock.elapsed().as_secs_f64();

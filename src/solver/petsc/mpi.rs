@@ -1,4 +1,5 @@
-//! The three MPI calls the replicated-state MPI run needs (`crate::parallel`),
+//! The few MPI calls an MPI run needs (`crate::parallel`): reductions of
+//! the replicated state and the exchange of the tangent's interface rows,
 //! on the MPI that PETSc initialized.
 //!
 //! DESIGN: declared by hand like `ffi.rs`, for OpenMPI's ABI (Debian's PETSc
@@ -28,6 +29,17 @@ extern "C" {
         count: c_int,
         datatype: MpiDatatype,
         op: MpiOp,
+        comm: ffi::MPI_Comm,
+    ) -> c_int;
+    fn MPI_Alltoallv(
+        sendbuf: *const c_void,
+        sendcounts: *const c_int,
+        sdispls: *const c_int,
+        sendtype: MpiDatatype,
+        recvbuf: *mut c_void,
+        recvcounts: *const c_int,
+        rdispls: *const c_int,
+        recvtype: MpiDatatype,
         comm: ffi::MPI_Comm,
     ) -> c_int;
     fn MPI_Comm_rank(comm: ffi::MPI_Comm, rank: *mut c_int) -> c_int;
@@ -75,8 +87,13 @@ pub fn finalize() -> Result<()> {
 
 /// `values` ← their reduction by `op` over PETSC_COMM_WORLD, in place.
 pub(crate) fn allreduce(values: &mut [f64], op: Op) -> Result<()> {
-    let g = wrap::lock()?;
-    let comm = wrap::comm(&g);
+    allreduce_locked(&wrap::lock()?, values, op)
+}
+
+/// [`allreduce`] for a caller that holds the PETSc lock already (the lock
+/// is not reentrant).
+pub(crate) fn allreduce_locked(g: &wrap::Guard, values: &mut [f64], op: Op) -> Result<()> {
+    let comm = wrap::comm(g);
     // SAFETY: the addresses of OpenMPI's predefined objects are its handles.
     let (datatype, op) = unsafe {
         (
@@ -107,4 +124,57 @@ pub(crate) fn allreduce(values: &mut [f64], op: Op) -> Result<()> {
         )?;
     }
     Ok(())
+}
+
+/// Send `send[q]` to every rank q and return what each rank sent this one,
+/// `recv_counts[r]` values from rank r, concatenated in rank order
+/// (`MPI_Alltoallv` over PETSC_COMM_WORLD). Collective: every rank calls it
+/// with counts that match its partners' (`crate::parallel::Interface`).
+pub(crate) fn all_to_all(send: &[Vec<f64>], recv_counts: &[usize]) -> Result<Vec<f64>> {
+    let int = |n: usize| {
+        c_int::try_from(n).map_err(|_| Error::Parallel {
+            message: format!("{n} values in one MPI message: more than a C int counts"),
+            code: 1,
+        })
+    };
+    let displacements = |counts: &[usize]| -> Result<(Vec<c_int>, Vec<c_int>)> {
+        let mut at = 0usize;
+        let mut c = Vec::with_capacity(counts.len());
+        let mut d = Vec::with_capacity(counts.len());
+        for &n in counts {
+            c.push(int(n)?);
+            d.push(int(at)?);
+            at += n;
+        }
+        int(at)?;
+        Ok((c, d))
+    };
+    let send_counts: Vec<usize> = send.iter().map(Vec::len).collect();
+    let (sc, sd) = displacements(&send_counts)?;
+    let (rc, rd) = displacements(recv_counts)?;
+    let sendbuf: Vec<f64> = send.concat();
+    let mut recvbuf = vec![0.0; recv_counts.iter().sum()];
+    let g = wrap::lock()?;
+    let comm = wrap::comm(&g);
+    // SAFETY: the address of OpenMPI's predefined double is its handle.
+    let datatype = unsafe { ompi_mpi_double.as_ptr() as MpiDatatype };
+    // SAFETY: the buffers hold the counted values at the given offsets,
+    // and each rank's counts match the ones its partners pass.
+    check(
+        unsafe {
+            MPI_Alltoallv(
+                sendbuf.as_ptr() as *const c_void,
+                sc.as_ptr(),
+                sd.as_ptr(),
+                datatype,
+                recvbuf.as_mut_ptr() as *mut c_void,
+                rc.as_ptr(),
+                rd.as_ptr(),
+                datatype,
+                comm,
+            )
+        },
+        "MPI_Alltoallv",
+    )?;
+    Ok(recvbuf)
 }
