@@ -348,6 +348,12 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook, on_step: &mut StepHook) ->
             failure = Some(e);
         }
     }
+    // The direct solver's ordering, and whether its factor fits in
+    // memory, before the first step (a factor that cannot be held stops
+    // the run here, with its size, not in the kernel's out-of-memory kill).
+    if failure.is_none() {
+        failure = pb.linear.plan(&pb.matrix).err();
+    }
     if failure.is_none() {
         let (counts, halt) = stepper::integrate(pb, &mut rec, &controls, x);
         rec.count(&counts);

@@ -27,6 +27,11 @@ pub trait LinearSolver: Send + Sync {
     }
     /// The relative residual (in the solver's norm) the next solves may leave.
     fn set_forcing(&mut self, _eta: f64) {}
+    /// Work out what the factorizations of `a`'s pattern will need, before
+    /// the first (LDLᵀ: the ordering, and that its factor fits in memory).
+    fn plan(&mut self, _a: &SparseMatrix) -> Result<()> {
+        Ok(())
+    }
     /// LDLᵀ: factor in single precision (refined in double) from `n` free
     /// unknowns instead of the size where it pays; the other solvers
     /// ignore it. For tests on small meshes.
@@ -129,6 +134,9 @@ impl LinearSolver for ScaledLu {
     }
     fn kind(&self) -> LinearKind {
         self.kind.unwrap_or(LinearKind::Lu)
+    }
+    fn plan(&mut self, a: &SparseMatrix) -> Result<()> {
+        ScaledLu::plan(self, a)
     }
     fn set_single_precision_from(&mut self, n: usize) {
         self.single_from = n;

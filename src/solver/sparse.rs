@@ -214,6 +214,118 @@ impl Default for ScaledLu {
     }
 }
 
+/// The bytes an LDLᵀ factor of `values` entries needs beside what a run
+/// holds already: the factor in its precision, the scaled copy of the
+/// matrix's `nonzeros` (f64) it is computed from, and faer's `scratch`
+/// (the permuted matrix and the separators' dense update blocks). An
+/// error naming the sizes and the ways out when more than `available`.
+pub fn factor_fits(
+    values: usize,
+    precision: Precision,
+    nonzeros: usize,
+    scratch: usize,
+    available: Option<u64>,
+) -> Result<()> {
+    let Some(available) = available else {
+        return Ok(());
+    };
+    let bytes = match precision {
+        Precision::Single => 4.0,
+        Precision::Double => 8.0,
+    };
+    let needed = values as f64 * bytes + nonzeros as f64 * 8.0 + scratch as f64;
+    if needed <= available as f64 {
+        return Ok(());
+    }
+    let gb = |b: f64| b / 1e9;
+    Err(Error::LinearSolve(format!(
+        "the LDLᵀ factor of this mesh needs {:.1} GB ({} values in {} precision \
+         and a scaled copy of the matrix), and {:.1} GB are available to this process: \
+         use solver.linear = \"petsc\" (an iterative solver that needs no factor; a \
+         `--features petsc` build), a coarser mesh, or a machine with more memory",
+        gb(needed),
+        if values >= 1_000_000_000 {
+            format!("{:.2} billion", values as f64 / 1e9)
+        } else {
+            format!("{:.1} million", values as f64 / 1e6)
+        },
+        match precision {
+            Precision::Single => "single",
+            Precision::Double => "double",
+        },
+        gb(available as f64)
+    )))
+}
+
+/// The memory this process can still take (bytes): `MemAvailable` of
+/// /proc/meminfo (what the kernel can give without swapping), or less
+/// where the process's control group has a limit (a container, a batch
+/// job's allocation): that limit less the group's working set (its usage
+/// without the inactive file cache, which the kernel reclaims first, as
+/// container runtimes count it). `None` where neither can be read.
+fn available_memory() -> Option<u64> {
+    let meminfo = std::fs::read_to_string("/proc/meminfo")
+        .ok()
+        .and_then(|text| {
+            let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+            let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+            Some(kib * 1024)
+        });
+    let group = std::fs::read_to_string("/proc/self/cgroup")
+        .ok()
+        .and_then(|text| cgroup_room(&text, |path| std::fs::read_to_string(path).ok()));
+    match (meminfo, group) {
+        (Some(a), Some(b)) => Some(a.min(b)),
+        (a, b) => a.or(b),
+    }
+}
+
+/// The room left under the memory limit of the control group that
+/// `/proc/self/cgroup` (`cgroup`) names, reading its files with `read`:
+/// cgroup v2 (`0::/path`: memory.max, memory.current) or v1
+/// (`N:memory:/path`: memory.limit_in_bytes, memory.usage_in_bytes), less
+/// the inactive file cache of memory.stat. `None` without a limit.
+fn cgroup_room(cgroup: &str, read: impl Fn(&str) -> Option<String>) -> Option<u64> {
+    let number = |text: Option<String>| text?.trim().parse::<u64>().ok();
+    let stat = |dir: &str, key: &str| -> u64 {
+        read(&format!("{dir}/memory.stat"))
+            .and_then(|t| {
+                t.lines()
+                    .find_map(|l| l.strip_prefix(key)?.trim().parse().ok())
+            })
+            .unwrap_or(0)
+    };
+    for line in cgroup.lines() {
+        let mut fields = line.splitn(3, ':');
+        let (_, controllers, path) = (fields.next()?, fields.next()?, fields.next()?);
+        let (limit, usage, inactive) = if controllers.is_empty() {
+            let dir = format!("/sys/fs/cgroup{path}");
+            let limit = number(read(&format!("{dir}/memory.max")));
+            (
+                limit,
+                number(read(&format!("{dir}/memory.current"))),
+                stat(&dir, "inactive_file "),
+            )
+        } else if controllers.split(',').any(|c| c == "memory") {
+            let dir = format!("/sys/fs/cgroup/memory{path}");
+            let limit = number(read(&format!("{dir}/memory.limit_in_bytes")));
+            (
+                limit,
+                number(read(&format!("{dir}/memory.usage_in_bytes"))),
+                stat(&dir, "total_inactive_file "),
+            )
+        } else {
+            continue;
+        };
+        // v1 writes "no limit" as a page-rounded 2⁶³ − 1, v2 as "max".
+        if let Some(limit) = limit.filter(|&l| l < 1 << 60) {
+            let used = usage.unwrap_or(0).saturating_sub(inactive);
+            return Some(limit.saturating_sub(used));
+        }
+    }
+    None
+}
+
 impl ScaledLu {
     /// Factor `D A D` with `D = diag(1/sqrt|a_ii|)`.
     pub fn factor(&mut self, a: &SparseMatrix) -> Result<()> {
@@ -253,17 +365,7 @@ impl ScaledLu {
                 self.lu = Some(Lu::try_new_with_symbolic(symbolic, mat).map_err(|e| Error::LinearSolve(format!("numeric LU: {e:?} (singular tangent: check that the boundary conditions fix rigid motions)")))?);
             }
             LinearKind::Ldlt => {
-                if self.cholesky.is_none() {
-                    let (sym, ordering) = self.symbolic_ldlt(a)?;
-                    self.stats.ordering = ordering;
-                    self.stats.factor_nonzeros = sym.len_val();
-                    self.stats.precision = Some(if a.n >= self.single_from {
-                        Precision::Single
-                    } else {
-                        Precision::Double
-                    });
-                    self.cholesky = Some(sym);
-                }
+                self.plan_ldlt(a)?;
                 // The factored matrix is the upper triangle mirrored (faer
                 // reads only it): the residual check is against that, and
                 // its product then needs no scatter (`symmetric_product`).
@@ -273,6 +375,51 @@ impl ScaledLu {
         }
         self.stats.factorizations += 1;
         self.stats.factor_seconds += clock.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    /// LDLᵀ's ordering and symbolic factor, once (the pattern is fixed),
+    /// and the check that its numeric factor fits in the memory this
+    /// machine has available: a factor that does not is refused with its
+    /// size, before a run spends any time, rather than ending the process
+    /// in the kernel's out-of-memory kill (the 10⁶-unknown cylinder's
+    /// factor alone is 11.3 GB in single precision). A no-op for LU.
+    pub fn plan(&mut self, a: &SparseMatrix) -> Result<()> {
+        if self.kind != Some(LinearKind::Ldlt) || self.cholesky.is_some() {
+            return Ok(());
+        }
+        let clock = std::time::Instant::now();
+        let planned = self.plan_ldlt(a);
+        self.stats.factor_seconds += clock.elapsed().as_secs_f64();
+        planned?;
+        let precision = self.stats.precision.unwrap_or_default();
+        let sym = self.cholesky.as_ref().expect("planned");
+        let par = faer::get_global_parallelism();
+        let scratch = match precision {
+            Precision::Single => sym.factorize_numeric_ldlt_scratch::<f32>(par, Default::default()),
+            Precision::Double => sym.factorize_numeric_ldlt_scratch::<f64>(par, Default::default()),
+        };
+        factor_fits(
+            self.stats.factor_nonzeros,
+            precision,
+            a.nnz(),
+            scratch.size_bytes(),
+            available_memory(),
+        )
+    }
+
+    fn plan_ldlt(&mut self, a: &SparseMatrix) -> Result<()> {
+        if self.cholesky.is_none() {
+            let (sym, ordering) = self.symbolic_ldlt(a)?;
+            self.stats.ordering = ordering;
+            self.stats.factor_nonzeros = sym.len_val();
+            self.stats.precision = Some(if a.n >= self.single_from {
+                Precision::Single
+            } else {
+                Precision::Double
+            });
+            self.cholesky = Some(sym);
+        }
         Ok(())
     }
 
@@ -701,6 +848,84 @@ mod tests {
     /// double factor; one whose condition (a Hilbert matrix, ~1e10) is
     /// beyond single precision falls back to a double factor and still
     /// solves it, instead of reporting an inaccurate solve.
+    #[test]
+    fn a_factor_that_does_not_fit_is_refused_with_its_size() {
+        // The 10⁶-unknown cylinder's factor (2.82 billion f32 values, 89.1M
+        // nonzeros), with 1 GB of scratch: 13.0 GB, which 8 GB refuse.
+        let err = factor_fits(
+            2_821_262_416,
+            Precision::Single,
+            89_102_114,
+            1_000_000_000,
+            Some(8_000_000_000),
+        )
+        .unwrap_err()
+        .to_string();
+        for part in [
+            "13.0 GB",
+            "2.82 billion values in single precision",
+            "8.0 GB are available",
+            "solver.linear = \"petsc\"",
+        ] {
+            assert!(err.contains(part), "{part:?} not in {err}");
+        }
+        assert!(factor_fits(
+            2_821_262_416,
+            Precision::Single,
+            89_102_114,
+            1_000_000_000,
+            Some(14_000_000_000)
+        )
+        .is_ok());
+        assert!(factor_fits(usize::MAX / 16, Precision::Double, 0, 0, None).is_ok());
+    }
+
+    #[test]
+    fn the_control_groups_limit_bounds_the_memory_available() {
+        let files = |entries: &'static [(&'static str, &'static str)]| {
+            move |path: &str| {
+                entries
+                    .iter()
+                    .find(|(p, _)| *p == path)
+                    .map(|(_, t)| t.to_string())
+            }
+        };
+        // v2: 4 GiB limit, 3 GiB used of which 1 GiB is inactive cache.
+        let v2 = files(&[
+            ("/sys/fs/cgroup/job/memory.max", "4294967296\n"),
+            ("/sys/fs/cgroup/job/memory.current", "3221225472\n"),
+            (
+                "/sys/fs/cgroup/job/memory.stat",
+                "anon 1\ninactive_file 1073741824\nactive_file 5\n",
+            ),
+        ]);
+        assert_eq!(cgroup_room("0::/job\n", v2), Some(2 << 30));
+        // v2 without a limit, and v1 with one (this machine's layout).
+        let unlimited = files(&[("/sys/fs/cgroup/job/memory.max", "max\n")]);
+        assert_eq!(cgroup_room("0::/job\n", unlimited), None);
+        let v1 = files(&[
+            (
+                "/sys/fs/cgroup/memory/a/b/memory.limit_in_bytes",
+                "2147483648\n",
+            ),
+            (
+                "/sys/fs/cgroup/memory/a/b/memory.usage_in_bytes",
+                "1073741824\n",
+            ),
+            (
+                "/sys/fs/cgroup/memory/a/b/memory.stat",
+                "cache 9\ntotal_inactive_file 536870912\n",
+            ),
+        ]);
+        let cgroup = "9:name=systemd:/\n4:memory:/a/b\n1:cpu:/\n0::/\n";
+        assert_eq!(cgroup_room(cgroup, v1), Some(1536 << 20));
+        let v1_unlimited = files(&[(
+            "/sys/fs/cgroup/memory/a/memory.limit_in_bytes",
+            "9223372036854771712\n",
+        )]);
+        assert_eq!(cgroup_room("4:memory:/a\n0::/\n", v1_unlimited), None);
+    }
+
     #[test]
     fn single_precision_ldlt_is_refined_or_falls_back_to_double() {
         // [[K, B], [Bᵀ, −C]], K and C diagonally dominant: quasi-definite.
