@@ -8,22 +8,23 @@
 //!   PETSc's matrix, vectors, preconditioner and Krylov iterations (each
 //!   rank owns a contiguous block of rows), and the VTK output (each rank
 //!   writes the piece of its elements, rank 0 the `.pvtu` that joins them).
-//! - The tangent: each rank sends the others the values of their rows
-//!   that its elements added to (the interface rows, [`Interface`]) and
-//!   adds what it receives into its own rows, so each holds the whole sums
-//!   of the rows it gives PETSc (9,777 values per tangent on the coarse
+//! - The tangent: each rank holds the pattern of the elements that add to
+//!   its own rows (its own and the others' along its interface,
+//!   `Problem3d`), sends the others the values of their rows that its
+//!   elements added to (the interface rows, [`Interface`]) and adds what
+//!   it receives into its own rows, so each holds the whole sums of the
+//!   rows it gives PETSc (about 10,000 values per tangent on the coarse
 //!   cylinder, of 129,226). The direct LU that a failed Krylov solve falls
-//!   back to needs the whole matrix: from then on the tangent is added up
-//!   over the ranks (an allreduce of every value).
-//! - What is replicated: the mesh, the matrix's pattern and value array
-//!   (each rank's holds its own rows' sums and its own elements' part of
-//!   the rest), the state vectors, the time stepping and Newton's
-//!   decisions. The residual is added up on every rank (an allreduce of
-//!   one vector) and every rank gets the whole solution back, so every
-//!   rank takes the same steps without further messages. It scales the
-//!   work (assembly and the Krylov solve) and exchanges only the interface
-//!   of the matrix, not the memory of one rank: a pattern of each rank's
-//!   own rows and a distributed state are the next step (README).
+//!   back to needs the whole matrix: each rank then builds the whole
+//!   pattern and from then on the tangent is added up over the ranks (an
+//!   allreduce of every value).
+//! - What is replicated: the mesh and the elements' geometry, the state
+//!   vectors, the time stepping and Newton's decisions. The residual is
+//!   added up on every rank (an allreduce of one vector) and every rank
+//!   gets the whole solution back, so every rank takes the same steps
+//!   without further messages. It spreads the work (assembly and the
+//!   Krylov solve) and the matrix, not the rest of one rank's memory: a
+//!   distributed state is the next step (README).
 //! - Every decision that could differ between ranks is agreed on
 //!   collectively: an element failure anywhere fails the assembly on all
 //!   ranks (with that element's data), an interrupt on any rank stops all
@@ -307,34 +308,66 @@ pub struct Interface {
 }
 
 impl Interface {
-    /// `parts`: each element's rank; `positions`: each element's value
-    /// positions (`u32::MAX`: not free); `row_of`: the row of each value
-    /// position; `row_owner`: the rank of each row.
+    /// `parts`: each element's rank; `cliques`: each element's free
+    /// unknowns; `matrix`: this rank's pattern (it holds every element
+    /// that adds to one of its rows); `row_owner`: the rank of each row.
+    ///
+    /// Each rank holds its own pattern, so the two sides of a message name
+    /// its values by their entry (row, column), not by a position: both
+    /// list the entries in the order of their own column-major, row-sorted
+    /// arrays, which is the (column, row) order on both, so the i-th value
+    /// sent is the i-th received.
     pub fn new(
         world: World,
         parts: &[u32],
-        positions: &[Vec<u32>],
-        row_of: &[usize],
+        cliques: &[Vec<usize>],
+        matrix: &crate::solver::sparse::SparseMatrix,
         row_owner: &[u32],
-    ) -> Self {
+    ) -> Result<Self> {
         let me = world.rank as u32;
         let mut send = vec![Vec::new(); world.size];
         let mut recv = vec![Vec::new(); world.size];
-        for (&p, pos) in parts.iter().zip(positions) {
-            for &k in pos.iter().filter(|&&k| k != u32::MAX) {
-                let q = row_owner[row_of[k as usize]];
-                if p == me && q != me {
-                    send[q as usize].push(k);
+        let position = |r: usize, c: usize| {
+            matrix
+                .position(r, c)
+                .expect("a held element's entry is in the pattern") as u32
+        };
+        for (&p, clique) in parts.iter().zip(cliques) {
+            for &r in clique {
+                let q = row_owner[r];
+                let list = if p == me && q != me {
+                    &mut send[q as usize]
                 } else if q == me && p != me {
-                    recv[p as usize].push(k);
-                }
+                    &mut recv[p as usize]
+                } else {
+                    continue;
+                };
+                list.extend(clique.iter().map(|&c| position(r, c)));
             }
         }
         for list in send.iter_mut().chain(recv.iter_mut()) {
             list.sort_unstable();
             list.dedup();
         }
-        Self { send, recv }
+        let interface = Self { send, recv };
+        // MPI counts are C ints; agreed, so that no rank goes on alone
+        // into an exchange the others left.
+        let (sent, received) = interface.sizes();
+        let fits = if sent.max(received) <= i32::MAX as usize {
+            Ok(())
+        } else {
+            Err(Error::Parallel {
+                message: format!(
+                    "rank {}'s interface exchanges {} values per tangent: more than \
+                     one MPI message counts; use more ranks",
+                    world.rank,
+                    sent.max(received)
+                ),
+                code: 1,
+            })
+        };
+        agree(fits, "the interface exchange's setup")?;
+        Ok(interface)
     }
 
     /// How many values this rank sends and receives per exchange.
@@ -409,45 +442,74 @@ mod tests {
         assert_eq!(agree(Err(no), "x").unwrap_err().exit_code(), 4);
     }
 
-    /// Three ranks, one element each, on a pattern of six values in four
-    /// rows. What each rank sends another is exactly what that rank,
-    /// working out its own lists alone, expects to receive from it, and a
-    /// rank receives only into its own rows.
+    /// Three ranks, one element each, on four unknowns; each rank holds
+    /// the pattern of the elements that add to its rows, as `Problem3d`
+    /// builds it. What each rank sends another is, entry by entry and in
+    /// the same order, what that rank, working out its own lists alone,
+    /// expects from it, and every entry received is in one of its rows.
     #[test]
     fn interface_lists_agree_between_sender_and_receiver() {
+        use crate::solver::sparse::SparseMatrix;
         let parts = [0u32, 1, 2];
-        let row_of = [0usize, 1, 1, 2, 3, 3];
+        let cliques = vec![vec![0, 1], vec![1, 2, 3], vec![2, 3]];
         let row_owner = [0u32, 0, 1, 2];
-        let positions = vec![
-            vec![0, 1, u32::MAX, 3],
-            vec![1, 2, 3, 4],
-            vec![2, 4, 5, u32::MAX],
-        ];
+        let held = |rank: u32| -> Vec<Vec<usize>> {
+            cliques
+                .iter()
+                .zip(parts)
+                .filter(|(c, p)| *p == rank || c.iter().any(|&r| row_owner[r] == rank))
+                .map(|(c, _)| c.clone())
+                .collect()
+        };
+        let patterns: Vec<SparseMatrix> = (0..3)
+            .map(|r| SparseMatrix::from_cliques(4, &held(r)))
+            .collect();
         let lists: Vec<Interface> = (0..3)
             .map(|rank| {
                 let w = World { rank, size: 3 };
-                Interface::new(w, &parts, &positions, &row_of, &row_owner)
+                Interface::new(w, &parts, &cliques, &patterns[rank], &row_owner).unwrap()
             })
             .collect();
+        let entries = |m: &SparseMatrix, list: &[u32]| -> Vec<(usize, usize)> {
+            list.iter()
+                .map(|&k| {
+                    let k = k as usize;
+                    let col = m.col_ptr.partition_point(|&p| p <= k) - 1;
+                    (m.row_idx[k], col)
+                })
+                .collect()
+        };
         for (r, from) in lists.iter().enumerate() {
             assert!(from.send[r].is_empty() && from.recv[r].is_empty());
             for (q, to) in lists.iter().enumerate() {
-                assert_eq!(from.send[q], to.recv[r], "rank {r} to rank {q}");
-                for &k in &to.recv[r] {
-                    assert_eq!(row_owner[row_of[k as usize]] as usize, q);
-                }
+                let sent = entries(&patterns[r], &from.send[q]);
+                assert_eq!(
+                    sent,
+                    entries(&patterns[q], &to.recv[r]),
+                    "rank {r} to rank {q}"
+                );
+                assert!(sent.iter().all(|&(row, _)| row_owner[row] as usize == q));
             }
         }
-        // Rank 1's element adds to row 1 (rank 0's: values 1, 2), its own
-        // row 2 (value 3) and row 3 (rank 2's: value 4); rank 2's element
-        // to row 1 (value 2); rank 0's to row 2 (rank 1's: value 3).
-        assert_eq!(lists[1].send, vec![vec![1, 2], vec![], vec![4]]);
-        assert_eq!(lists[0].recv, vec![vec![], vec![1, 2], vec![2]]);
-        assert_eq!(lists[0].sizes(), (1, 3));
+        // Rank 1's element adds to row 1 (rank 0's: columns 1, 2, 3) and
+        // row 3 (rank 2's: columns 1, 2, 3); rank 2's element to row 2
+        // (rank 1's: columns 2, 3); rank 0's to no one else's row.
+        let sent = |r: usize, q: usize| entries(&patterns[r], &lists[r].send[q]);
+        assert_eq!(sent(1, 0), vec![(1, 1), (1, 2), (1, 3)]);
+        assert_eq!(sent(1, 2), vec![(3, 1), (3, 2), (3, 3)]);
+        assert_eq!(sent(2, 1), vec![(2, 2), (2, 3)]);
+        assert_eq!(lists[0].sizes(), (0, 3));
         // One process exchanges nothing.
-        let one = Interface::new(World::SERIAL, &[0, 0, 0], &positions, &row_of, &[0; 4]);
-        let mut v = vec![1.0; 6];
+        let one = Interface::new(
+            World::SERIAL,
+            &[0, 0, 0],
+            &cliques,
+            &SparseMatrix::from_cliques(4, &cliques),
+            &[0; 4],
+        )
+        .unwrap();
+        let mut v = vec![1.0; 10];
         one.exchange(&mut v).unwrap();
-        assert_eq!((one.sizes(), v), ((0, 0), vec![1.0; 6]));
+        assert_eq!((one.sizes(), v), ((0, 0), vec![1.0; 10]));
     }
 }

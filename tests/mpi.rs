@@ -85,8 +85,8 @@ fn two_processes_give_the_answer_of_one() {
         "{part}"
     );
     // Each tangent exchanges the values of the interface rows only (the
-    // shared nodes' rows, which belong to one of the two ranks): 9,777 of
-    // the 129,226 values here. A whole-matrix exchange, or none (the
+    // shared nodes' rows, which belong to one of the two ranks): 9,777 to
+    // 10,228 of the 129,226 values here (the cut varies a little). A whole-matrix exchange, or none (the
     // answers above would then be off), fails this.
     let exchanged = &part["tangent_values_sent_received"];
     let total = exchanged[0].as_u64().unwrap() + exchanged[1].as_u64().unwrap();
@@ -94,6 +94,16 @@ fn two_processes_give_the_answer_of_one() {
     assert!(
         total > 0 && total * 5 < nonzeros,
         "{exchanged} of {nonzeros}"
+    );
+    // Each rank holds the pattern of the elements that add to its rows,
+    // not the whole matrix: rank 0, which owns the shared nodes' rows,
+    // 95,308 of the 129,226 values here (74%; the interface is a large
+    // part of this small mesh). 90% leaves room for PT-Scotch's cut to
+    // vary between runs; the whole matrix fails it.
+    let held = part["values_held"].as_u64().unwrap();
+    assert!(
+        held * 10 < nonzeros * 9,
+        "rank 0 holds {held} of {nonzeros}"
     );
 
     // Every output time is a .pvtu in the collection, naming two pieces

@@ -186,6 +186,14 @@ pub fn bench_3d(
 ) -> Result<()> {
     // Under mpirun every rank runs the 3D solve with the others (and the
     // cheap 1D reference alone); rank 0 prints.
+    // bench-3d sets the flow itself: a `--set model.flow` would be
+    // overridden without a word.
+    if set.iter().any(|(k, _)| k == "model.flow") {
+        return Err(Error::Argument {
+            argument: "--set model.flow".into(),
+            message: "bench-3d runs both flow models, or the one `--flow` names".into(),
+        });
+    }
     let world = crate::parallel::world();
     macro_rules! say {
         ($($t:tt)*) => {
@@ -235,6 +243,7 @@ pub fn bench_3d(
                 ),
             });
         }
+        crate::app::run3d::reset_peak_memory();
         let mut pb = crate::physics::Problem3d::new(setup)?;
         let clock = std::time::Instant::now();
         let mut on_step = |row: Option<&crate::physics::stepping::Row3d>,

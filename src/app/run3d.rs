@@ -17,6 +17,13 @@ pub fn peak_memory_mib() -> Option<f64> {
     Some(kb / 1024.0)
 }
 
+/// Start the peak resident memory over from what the process holds now
+/// (Linux's `clear_refs` 5), so that a second run in one process reports
+/// its own peak, not the first's; a no-op where it is not supported.
+pub fn reset_peak_memory() {
+    let _ = std::fs::write("/proc/self/clear_refs", "5");
+}
+
 /// Peak resident memory of all the run's processes together (MiB): a
 /// collective call in an MPI run (every rank calls it), this process's
 /// peak otherwise.
@@ -144,7 +151,7 @@ pub fn run(
         pb.setup.mesh.tets.len(),
         pb.n,
         pb.n_free,
-        pb.matrix.nnz()
+        pb.nonzeros
     ));
     if let Some(part) = &pb.partition {
         report.line(format!(
@@ -156,9 +163,10 @@ pub fn run(
     if let Some(interface) = &pb.interface {
         let (sent, received) = interface.sizes();
         report.line(format!(
-            "each tangent: rank 0 sends {sent} and receives {received} of the {} values \
-             (its interface rows)",
-            pb.matrix.nnz()
+            "rank 0 holds {} of the matrix's {} values (its rows and its elements'); \
+             each tangent it sends {sent} and receives {received} (the interface rows')",
+            pb.matrix.nnz(),
+            pb.nonzeros
         ));
     }
     std::fs::create_dir_all(out).map_err(|e| crate::error::Error::io(out, e))?;
@@ -298,10 +306,11 @@ pub fn run(
             "interface_nodes": p.interface_nodes,
             "bisection_interface_nodes": p.bisection_interface_nodes,
             "tangent_values_sent_received": pb.interface.as_ref().map(|i| i.sizes()),
+            "values_held": pb.matrix.nnz(),
         })),
         "unknowns": pb.n,
         "free_unknowns": pb.n_free,
-        "nonzeros": pb.matrix.nnz(),
+        "nonzeros": pb.nonzeros,
         "nodes": pb.setup.mesh.nodes.len(),
         "elements": pb.setup.mesh.tets.len(),
         "group_areas": group_areas,

@@ -218,6 +218,9 @@ pub struct Problem3d {
     /// unknown's row (PETSc's split, `Layout::node_owner`)
     pub interface: Option<crate::parallel::Interface>,
     row_owner: Vec<u32>,
+    /// the nonzeros of the whole matrix (`matrix` holds this rank's share
+    /// in an MPI run)
+    pub nonzeros: usize,
 }
 
 /// Elements assembled in parallel between two in-order scatters.
@@ -364,42 +367,12 @@ impl Problem3d {
                 d
             })
             .collect();
-        let cliques: Vec<Vec<usize>> = dofs
-            .iter()
-            .map(|d| {
-                d.iter()
-                    .map(|&g| free[g])
-                    .filter(|&f| f != usize::MAX)
-                    .collect()
-            })
-            .collect();
-        let matrix = SparseMatrix::from_cliques(n_free, &cliques);
-        let positions: Vec<Vec<u32>> = dofs
-            .par_iter()
-            .map(|d| {
-                let mut pos = vec![u32::MAX; LOCAL_DOFS * LOCAL_DOFS];
-                for (lc, &gc) in d.iter().enumerate() {
-                    let c = free[gc];
-                    if c == usize::MAX {
-                        continue;
-                    }
-                    for (lr, &gr) in d.iter().enumerate() {
-                        let r = free[gr];
-                        if r != usize::MAX {
-                            pos[lc * LOCAL_DOFS + lr] =
-                                matrix.position(r, c).expect("in pattern") as u32;
-                        }
-                    }
-                }
-                pos
-            })
-            .collect();
         let world = crate::parallel::world();
         let (own_elements, node_owner, partition) = if world.size > 1 {
             let partition = crate::parallel::partition(mesh)?;
             let part = &partition.parts;
             let owner = crate::mesh::partition::node_owners(mesh, part);
-            let own = (0..mesh.tets.len())
+            let own: Vec<usize> = (0..mesh.tets.len())
                 .filter(|&e| part[e] as usize == world.rank)
                 .collect();
             (own, owner, Some(partition))
@@ -424,15 +397,40 @@ impl Problem3d {
         } else {
             Vec::new()
         };
-        let interface = partition.as_ref().map(|p| {
-            crate::parallel::Interface::new(
-                world,
-                &p.parts,
-                &positions,
-                &matrix.row_idx,
-                &row_owner,
-            )
-        });
+        // The pattern this rank holds: every element's in one process; in
+        // an MPI run the elements that add to its own rows (its own and the
+        // others' along its interface), so that each rank keeps its share
+        // of the matrix and the whole sums of its rows fit in it.
+        let me = world.rank as u32;
+        let held: Vec<usize> = match &partition {
+            None => (0..mesh.tets.len()).collect(),
+            Some(p) => (0..mesh.tets.len())
+                .filter(|&e| {
+                    p.parts[e] == me
+                        || dofs[e]
+                            .iter()
+                            .any(|&g| free[g] != usize::MAX && row_owner[free[g]] == me)
+                })
+                .collect(),
+        };
+        let (matrix, positions) = element_pattern(n_free, &dofs, &free, &held, &own_elements);
+        let interface = partition
+            .as_ref()
+            .map(|p| {
+                let cliques: Vec<Vec<usize>> = dofs.iter().map(|d| free_clique(d, &free)).collect();
+                crate::parallel::Interface::new(world, &p.parts, &cliques, &matrix, &row_owner)
+            })
+            .transpose()?;
+        // Each row is whole on the rank that owns it: the whole matrix's
+        // count is the sum of the ranks' own rows'.
+        let nonzeros = if world.size > 1 {
+            let own = (0..matrix.nnz())
+                .filter(|&k| row_owner[matrix.row_idx[k]] == me)
+                .count();
+            crate::parallel::sum_one(own as f64)? as usize
+        } else {
+            matrix.nnz()
+        };
         let volume: f64 = geometry.iter().map(|g| g.volume()).sum();
         let length_scale = volume.cbrt();
         let hm = setup.mixture.solid.hm();
@@ -496,6 +494,7 @@ impl Problem3d {
             partition,
             interface,
             row_owner,
+            nonzeros,
         })
     }
 
@@ -815,6 +814,20 @@ impl Problem3d {
             return Err(SolveFailure::Linear(why.to_string()));
         }
         self.setup.controls.linear = LinearKind::Lu;
+        if self.world.size > 1 {
+            // LU needs every row on every rank: the whole pattern (the
+            // tangent is then added up over the ranks, `assemble`).
+            let all: Vec<usize> = (0..self.dofs.len()).collect();
+            let (matrix, positions) = element_pattern(
+                self.n_free,
+                &self.dofs,
+                &self.free,
+                &all,
+                &self.own_elements,
+            );
+            self.matrix = matrix;
+            self.positions = positions;
+        }
         let stats = self.linear.stats().clone();
         self.linear = crate::solver::linear::faer(LinearKind::Lu, Vec::new(), Vec::new());
         *self.linear.stats_mut() = stats;
@@ -981,6 +994,51 @@ impl crate::bc::TangentSink for FreeTangent<'_> {
             self.matrix.values[pos] += value;
         }
     }
+}
+
+/// The free unknowns of an element's 34 (its prescribed ones left out).
+fn free_clique(dofs: &[usize; LOCAL_DOFS], free: &[usize]) -> Vec<usize> {
+    dofs.iter()
+        .map(|&g| free[g])
+        .filter(|&f| f != usize::MAX)
+        .collect()
+}
+
+/// The matrix pattern of the `held` elements, and the value positions of
+/// each of the `own` ones' 34×34 blocks (the others' stay empty:
+/// `u32::MAX` marks an entry that is not free).
+fn element_pattern(
+    n_free: usize,
+    dofs: &[[usize; LOCAL_DOFS]],
+    free: &[usize],
+    held: &[usize],
+    own: &[usize],
+) -> (SparseMatrix, Vec<Vec<u32>>) {
+    let cliques: Vec<Vec<usize>> = held.iter().map(|&e| free_clique(&dofs[e], free)).collect();
+    let matrix = SparseMatrix::from_cliques(n_free, &cliques);
+    drop(cliques);
+    let block = |d: &[usize; LOCAL_DOFS]| {
+        let mut pos = vec![u32::MAX; LOCAL_DOFS * LOCAL_DOFS];
+        for (lc, &gc) in d.iter().enumerate() {
+            let c = free[gc];
+            if c == usize::MAX {
+                continue;
+            }
+            for (lr, &gr) in d.iter().enumerate() {
+                let r = free[gr];
+                if r != usize::MAX {
+                    pos[lc * LOCAL_DOFS + lr] = matrix.position(r, c).expect("in pattern") as u32;
+                }
+            }
+        }
+        pos
+    };
+    let mut positions = vec![Vec::new(); dofs.len()];
+    let blocks: Vec<Vec<u32>> = own.par_iter().map(|&e| block(&dofs[e])).collect();
+    for (&e, pos) in own.iter().zip(blocks) {
+        positions[e] = pos;
+    }
+    (matrix, positions)
 }
 
 /// Centroid of a tetrahedron's corners (m).

@@ -216,7 +216,8 @@ impl Default for ScaledLu {
 
 /// The bytes an LDLᵀ factor of `values` entries needs beside what a run
 /// holds already: the factor in its precision, the scaled copy of the
-/// matrix's `nonzeros` (f64) it is computed from, and faer's `scratch`
+/// matrix's `nonzeros` (f64, and f32 for a single-precision factor) it is
+/// computed from, and faer's `scratch`
 /// (the permuted matrix and the separators' dense update blocks). An
 /// error naming the sizes and the ways out when more than `available`.
 pub fn factor_fits(
@@ -233,7 +234,12 @@ pub fn factor_fits(
         Precision::Single => 4.0,
         Precision::Double => 8.0,
     };
-    let needed = values as f64 * bytes + nonzeros as f64 * 8.0 + scratch as f64;
+    // single precision factors an f32 copy of the scaled matrix besides
+    let copies = match precision {
+        Precision::Single => 12.0,
+        Precision::Double => 8.0,
+    };
+    let needed = values as f64 * bytes + nonzeros as f64 * copies + scratch as f64;
     if needed <= available as f64 {
         return Ok(());
     }
@@ -280,50 +286,84 @@ fn available_memory() -> Option<u64> {
     }
 }
 
-/// The room left under the memory limit of the control group that
-/// `/proc/self/cgroup` (`cgroup`) names, reading its files with `read`:
-/// cgroup v2 (`0::/path`: memory.max, memory.current) or v1
-/// (`N:memory:/path`: memory.limit_in_bytes, memory.usage_in_bytes), less
-/// the inactive file cache of memory.stat. `None` without a limit.
+/// The room left under the memory limits of the control groups that
+/// `/proc/self/cgroup` (`cgroup`) names, reading their files with `read`:
+/// cgroup v2 (`0::/path`: memory.max and memory.current of the process's
+/// group and of each group above it, as a batch job's task sits in a
+/// child of the job's group) or v1 (`N:memory:/path`: memory.limit_in_bytes
+/// and memory.stat's hierarchical_memory_limit, which counts the groups
+/// above), each less its inactive file cache. Where the named group's
+/// files are not there (a container without its own cgroup namespace
+/// mounts its group at the root), the root's. The least room of them,
+/// `None` without a limit.
 fn cgroup_room(cgroup: &str, read: impl Fn(&str) -> Option<String>) -> Option<u64> {
-    let number = |text: Option<String>| text?.trim().parse::<u64>().ok();
-    let stat = |dir: &str, key: &str| -> u64 {
-        read(&format!("{dir}/memory.stat"))
-            .and_then(|t| {
-                t.lines()
-                    .find_map(|l| l.strip_prefix(key)?.trim().parse().ok())
-            })
-            .unwrap_or(0)
+    let number = |path: &str| read(path)?.trim().parse::<u64>().ok();
+    let stat = |dir: &str, key: &str| -> Option<u64> {
+        read(&format!("{dir}/memory.stat"))?
+            .lines()
+            .find_map(|l| l.strip_prefix(key)?.trim().parse().ok())
+    };
+    // v1 writes "no limit" as a page-rounded 2⁶³ − 1, v2 as "max".
+    let limited = |l: u64| l < 1 << 60;
+    let mut room: Option<u64> = None;
+    let mut take = |limit: u64, usage: u64, inactive: u64| {
+        let r = limit.saturating_sub(usage.saturating_sub(inactive));
+        room = Some(room.map_or(r, |x| x.min(r)));
     };
     for line in cgroup.lines() {
         let mut fields = line.splitn(3, ':');
-        let (_, controllers, path) = (fields.next()?, fields.next()?, fields.next()?);
-        let (limit, usage, inactive) = if controllers.is_empty() {
-            let dir = format!("/sys/fs/cgroup{path}");
-            let limit = number(read(&format!("{dir}/memory.max")));
-            (
-                limit,
-                number(read(&format!("{dir}/memory.current"))),
-                stat(&dir, "inactive_file "),
-            )
-        } else if controllers.split(',').any(|c| c == "memory") {
-            let dir = format!("/sys/fs/cgroup/memory{path}");
-            let limit = number(read(&format!("{dir}/memory.limit_in_bytes")));
-            (
-                limit,
-                number(read(&format!("{dir}/memory.usage_in_bytes"))),
-                stat(&dir, "total_inactive_file "),
-            )
-        } else {
+        let (Some(_), Some(controllers), Some(path)) =
+            (fields.next(), fields.next(), fields.next())
+        else {
             continue;
         };
-        // v1 writes "no limit" as a page-rounded 2⁶³ − 1, v2 as "max".
-        if let Some(limit) = limit.filter(|&l| l < 1 << 60) {
-            let used = usage.unwrap_or(0).saturating_sub(inactive);
-            return Some(limit.saturating_sub(used));
+        let path = path.trim_end_matches('/');
+        if controllers.is_empty() {
+            let root = "/sys/fs/cgroup";
+            let own = format!("{root}{path}");
+            let mut level = if read(&format!("{own}/memory.current")).is_some() {
+                path
+            } else {
+                ""
+            };
+            loop {
+                let dir = format!("{root}{level}");
+                if let Some(limit) = number(&format!("{dir}/memory.max")).filter(|&l| limited(l)) {
+                    let usage = number(&format!("{dir}/memory.current")).unwrap_or(0);
+                    take(limit, usage, stat(&dir, "inactive_file ").unwrap_or(0));
+                }
+                match level.rfind('/') {
+                    Some(i) => level = &level[..i],
+                    None => break,
+                }
+            }
+        } else if controllers.split(',').any(|c| c == "memory") {
+            let root = "/sys/fs/cgroup/memory";
+            let own = format!("{root}{path}");
+            let dir = if read(&format!("{own}/memory.limit_in_bytes")).is_some() {
+                own
+            } else {
+                root.to_string()
+            };
+            let limit = [
+                number(&format!("{dir}/memory.limit_in_bytes")),
+                stat(&dir, "hierarchical_memory_limit "),
+            ]
+            .into_iter()
+            .flatten()
+            .filter(|&l| limited(l))
+            .min();
+            if let Some(limit) = limit {
+                let usage = number(&format!("{dir}/memory.usage_in_bytes")).unwrap_or(0);
+                take(
+                    limit,
+                    usage,
+                    stat(&dir, "total_inactive_file ").unwrap_or(0),
+                );
+            }
         }
     }
-    None
+    room
 }
 
 impl ScaledLu {
@@ -851,7 +891,8 @@ mod tests {
     #[test]
     fn a_factor_that_does_not_fit_is_refused_with_its_size() {
         // The 10⁶-unknown cylinder's factor (2.82 billion f32 values, 89.1M
-        // nonzeros), with 1 GB of scratch: 13.0 GB, which 8 GB refuse.
+        // nonzeros, f64 and f32 copies), with 1 GB of scratch: 13.4 GB,
+        // which 8 GB refuse.
         let err = factor_fits(
             2_821_262_416,
             Precision::Single,
@@ -862,7 +903,7 @@ mod tests {
         .unwrap_err()
         .to_string();
         for part in [
-            "13.0 GB",
+            "13.4 GB",
             "2.82 billion values in single precision",
             "8.0 GB are available",
             "solver.linear = \"petsc\"",
@@ -919,6 +960,43 @@ mod tests {
         ]);
         let cgroup = "9:name=systemd:/\n4:memory:/a/b\n1:cpu:/\n0::/\n";
         assert_eq!(cgroup_room(cgroup, v1), Some(1536 << 20));
+        // A v2 job's limit one level up binds its task's group; a v1
+        // hierarchical limit binds below the group's own; a group whose
+        // path is not mounted (no cgroup namespace) reads the root's; a
+        // malformed line is skipped.
+        let parent = files(&[
+            ("/sys/fs/cgroup/job/task/memory.current", "1073741824\n"),
+            ("/sys/fs/cgroup/job/task/memory.max", "max\n"),
+            ("/sys/fs/cgroup/job/memory.max", "3221225472\n"),
+            ("/sys/fs/cgroup/job/memory.current", "2147483648\n"),
+        ]);
+        assert_eq!(
+            cgroup_room("garbage\n0::/job/task\n", parent),
+            Some(1 << 30)
+        );
+        let hierarchical = files(&[
+            (
+                "/sys/fs/cgroup/memory/a/memory.limit_in_bytes",
+                "9223372036854771712\n",
+            ),
+            ("/sys/fs/cgroup/memory/a/memory.usage_in_bytes", "0\n"),
+            (
+                "/sys/fs/cgroup/memory/a/memory.stat",
+                "hierarchical_memory_limit 1073741824\n",
+            ),
+        ]);
+        assert_eq!(cgroup_room("4:memory:/a\n", hierarchical), Some(1 << 30));
+        let unmounted = files(&[
+            (
+                "/sys/fs/cgroup/memory/memory.limit_in_bytes",
+                "1073741824\n",
+            ),
+            ("/sys/fs/cgroup/memory/memory.usage_in_bytes", "536870912\n"),
+        ]);
+        assert_eq!(
+            cgroup_room("4:memory:/docker/abc\n", unmounted),
+            Some(512 << 20)
+        );
         let v1_unlimited = files(&[(
             "/sys/fs/cgroup/memory/a/memory.limit_in_bytes",
             "9223372036854771712\n",

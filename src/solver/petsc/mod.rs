@@ -123,8 +123,9 @@ fn sum_over_ranks(g: &Guard, size: usize, values: &mut [f64]) -> Result<()> {
 /// displacements (node-major, as in one process) then its free pressures,
 /// rank after rank (`[u₀ p₀ u₁ p₁ …]`). With one rank this is the order of
 /// the module docs: every node's u rows `3·node + component`, then the free
-/// pressures. The whole pattern and the whole matrix are known on every
-/// rank (the replicated state, `crate::parallel`); each gives PETSc its rows.
+/// pressures. Each rank's pattern holds its own rows whole (and parts of
+/// others', from its elements; `crate::parallel::Interface`): it gives
+/// PETSc its own rows and computes from them alone.
 struct Map {
     /// PETSc's size: 3·nodes + free pressures
     n: usize,
@@ -199,18 +200,19 @@ impl Map {
                 }
             }
         }
-        let mut trace_selfp = [trace_selfp];
-        sum_over_ranks(g, self.size, &mut trace_selfp)?;
-        let trace_selfp = trace_selfp[0];
-        // the mass matrix is known on every rank: its whole trace
+        // The mass matrix's trace over this rank's own pressure rows too
+        // (its pattern holds those whole, not the others').
         let mut trace_mass = 0.0;
-        for r in 0..self.p_ptr.len() - 1 {
+        for r in self.p_range.0..self.p_range.1 {
             for k in self.p_ptr[r] as usize..self.p_ptr[r + 1] as usize {
                 if self.p_col[k] as usize == r {
                     trace_mass += self.mass[k] * s_p * s_p;
                 }
             }
         }
+        let mut traces = [trace_selfp, trace_mass];
+        sum_over_ranks(g, self.size, &mut traces)?;
+        let [trace_selfp, trace_mass] = traces;
         let alpha = if trace_mass > 0.0 {
             trace_selfp / trace_mass
         } else {
@@ -580,7 +582,17 @@ impl LinearSolver for PetscKrylov {
         let clock = std::time::Instant::now();
         let g = wrap::lock()?;
         if self.map.is_none() {
-            self.map = Some(Map::new(&self.layout, a, self.world)?);
+            // Agreed: a rank whose pattern failed a check alone would leave
+            // the others waiting in the next collective call.
+            let built = Map::new(&self.layout, a, self.world);
+            let mut failed = [built.is_err() as u8 as f64];
+            sum_over_ranks(&g, self.world.size, &mut failed)?;
+            if failed[0] > 0.0 {
+                return Err(built.err().unwrap_or_else(|| {
+                    Error::LinearSolve("PETSc's rows could not be built on another rank".into())
+                }));
+            }
+            self.map = built.ok();
         }
         let map = self.map.as_mut().expect("set above");
         // One scale per field: 1/sqrt(mean |a_ii|), over every rank's own
