@@ -985,7 +985,7 @@ struct FreeTangent<'a> {
 impl crate::bc::TangentSink for FreeTangent<'_> {
     fn add(&mut self, row: usize, col: usize, value: f64) {
         let (r, c) = (self.free[row], self.free[col]);
-        let mine = |r: usize| self.rows_of.is_none_or(|(owner, me)| owner[r] == me);
+        let mine = |r: usize| self.rows_of.map_or(true, |(owner, me)| owner[r] == me);
         if r != usize::MAX && c != usize::MAX && mine(r) {
             let pos = self
                 .matrix
