@@ -305,7 +305,11 @@ pub fn run(
             "method": p.method,
             "interface_nodes": p.interface_nodes,
             "bisection_interface_nodes": p.bisection_interface_nodes,
-            "tangent_values_sent_received": pb.interface.as_ref().map(|i| i.sizes()),
+            // (after a fallback to LU every rank holds and sums the whole
+            // matrix: no interface exchange any more)
+            "tangent_values_sent_received": pb.interface.as_ref()
+                .filter(|_| pb.linear_fallback.is_none())
+                .map(|i| i.sizes()),
             "values_held": pb.matrix.nnz(),
         })),
         "unknowns": pb.n,

@@ -106,6 +106,9 @@ pub enum SolveFailure {
         at: [f64; 3],
     },
     Linear(String),
+    /// the linear solver cannot get the memory it needs (no smaller step
+    /// or other solver will mend it)
+    Resources(String),
     NoConvergence {
         history: Vec<(f64, f64)>,
     },
@@ -119,7 +122,7 @@ impl std::fmt::Display for SolveFailure {
                 "compaction in element {element} at {}, quadrature point {qp}: J = {j:.5}",
                 format_mm(at)
             ),
-            SolveFailure::Linear(s) => f.write_str(s),
+            SolveFailure::Linear(s) | SolveFailure::Resources(s) => f.write_str(s),
             SolveFailure::NoConvergence { history } => {
                 let h: Vec<String> = history
                     .iter()
@@ -812,6 +815,11 @@ impl Problem3d {
     fn fall_back_to_lu(&mut self, why: &str) -> std::result::Result<(), SolveFailure> {
         if self.setup.controls.linear == LinearKind::Lu {
             return Err(SolveFailure::Linear(why.to_string()));
+        }
+        // LU of the same matrix needs more memory than the factor that
+        // could not be had.
+        if self.linear.out_of_memory() {
+            return Err(SolveFailure::Resources(why.to_string()));
         }
         self.setup.controls.linear = LinearKind::Lu;
         if self.world.size > 1 {

@@ -90,6 +90,10 @@ impl stepper::TransientSystem for Problem3d {
     type Failure = SolveFailure;
     type Weights = ErrorWeights;
 
+    fn fatal(&self, failure: &SolveFailure) -> bool {
+        matches!(failure, SolveFailure::Resources(_))
+    }
+
     fn len(&self) -> usize {
         self.n
     }
@@ -267,6 +271,11 @@ fn halted(pb: &Problem3d, halt: Halt<SolveFailure, Error>) -> Error {
             );
             diagnose(pb, &x, t, why, steps, h)
         }
+        Halt::Solve {
+            t,
+            failure: SolveFailure::Resources(why),
+            ..
+        } => Error::LinearSolve(format!("at t = {t:.6e} s: {why}")),
         Halt::Solve {
             t,
             failure: SolveFailure::Compaction { element, qp, j, at },

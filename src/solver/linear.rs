@@ -27,6 +27,11 @@ pub trait LinearSolver: Send + Sync {
     }
     /// The relative residual (in the solver's norm) the next solves may leave.
     fn set_forcing(&mut self, _eta: f64) {}
+    /// Whether the last failure was the memory for a factor: LU, which
+    /// needs more, is then no way out.
+    fn out_of_memory(&self) -> bool {
+        false
+    }
     /// Work out what the factorizations of `a`'s pattern will need, before
     /// the first (LDLᵀ: the ordering, and that its factor fits in memory).
     fn plan(&mut self, _a: &SparseMatrix) -> Result<()> {
@@ -137,6 +142,9 @@ impl LinearSolver for ScaledLu {
     }
     fn plan(&mut self, a: &SparseMatrix) -> Result<()> {
         ScaledLu::plan(self, a)
+    }
+    fn out_of_memory(&self) -> bool {
+        self.out_of_memory
     }
     fn set_single_precision_from(&mut self, n: usize) {
         self.single_from = n;

@@ -187,6 +187,8 @@ pub struct ScaledLu {
     pub kind: Option<LinearKind>,
     /// LDLᵀ: the free unknowns from which it factors in single precision
     pub single_from: usize,
+    /// a factor was refused for want of memory (`factor_fits`)
+    pub out_of_memory: bool,
     scale: Vec<f64>,
     /// `D A D` of the matrix factored last: the residual check and the
     /// refinement are against it, not against a newer tangent the caller
@@ -207,6 +209,7 @@ impl Default for ScaledLu {
             points: Vec::new(),
             kind: None,
             single_from: BIG_LDLT_FROM,
+            out_of_memory: false,
             scale: Vec::new(),
             scaled: Vec::new(),
             stats: LinearStats::default(),
@@ -230,6 +233,8 @@ pub fn factor_fits(
     let Some(available) = available else {
         return Ok(());
     };
+    // (`nonzeros` 0: the copies exist already, as when a single-precision
+    // factor is redone in double)
     let bytes = match precision {
         Precision::Single => 4.0,
         Precision::Double => 8.0,
@@ -292,7 +297,9 @@ fn available_memory() -> Option<u64> {
 /// group and of each group above it, as a batch job's task sits in a
 /// child of the job's group) or v1 (`N:memory:/path`: memory.limit_in_bytes
 /// and memory.stat's hierarchical_memory_limit, which counts the groups
-/// above), each less its inactive file cache. Where the named group's
+/// above), each less its inactive file cache. (v1 pairs an ancestor's
+/// limit with this group's own usage: siblings' memory is not seen, so
+/// there the room is an upper bound.) Where the named group's
 /// files are not there (a container without its own cgroup namespace
 /// mounts its group at the root), the root's. The least room of them,
 /// `None` without a limit.
@@ -321,7 +328,9 @@ fn cgroup_room(cgroup: &str, read: impl Fn(&str) -> Option<String>) -> Option<u6
         if controllers.is_empty() {
             let root = "/sys/fs/cgroup";
             let own = format!("{root}{path}");
-            let mut level = if read(&format!("{own}/memory.current")).is_some() {
+            // (cgroup.procs: a group whose parent gives it no memory
+            // controller has no memory files, but its parents' limits bind)
+            let mut level = if read(&format!("{own}/cgroup.procs")).is_some() {
                 path
             } else {
                 ""
@@ -439,13 +448,15 @@ impl ScaledLu {
             Precision::Single => sym.factorize_numeric_ldlt_scratch::<f32>(par, Default::default()),
             Precision::Double => sym.factorize_numeric_ldlt_scratch::<f64>(par, Default::default()),
         };
-        factor_fits(
+        let fits = factor_fits(
             self.stats.factor_nonzeros,
             precision,
             a.nnz(),
             scratch.size_bytes(),
             available_memory(),
-        )
+        );
+        self.out_of_memory = fits.is_err();
+        fits
     }
 
     fn plan_ldlt(&mut self, a: &SparseMatrix) -> Result<()> {
@@ -623,6 +634,29 @@ impl ScaledLu {
             self.stats.solve_seconds += clock.elapsed().as_secs_f64();
             let clock = std::time::Instant::now();
             self.stats.precision = Some(Precision::Double);
+            // Twice the factor's values, in place of the f32 ones it frees.
+            let sym = self.cholesky.as_ref().expect("factored before");
+            let par = faer::get_global_parallelism();
+            let scratch = sym.factorize_numeric_ldlt_scratch::<f64>(par, Default::default());
+            let freed = 4 * self.l_values32.len() as u64;
+            let fits = factor_fits(
+                sym.len_val(),
+                Precision::Double,
+                0,
+                scratch.size_bytes(),
+                available_memory().map(|m| m + freed),
+            );
+            if let Err(e) = fits {
+                self.out_of_memory = true;
+                let why = match e {
+                    Error::LinearSolve(m) => m,
+                    other => other.to_string(),
+                };
+                return Err(Error::LinearSolve(format!(
+                    "the single-precision factor is too coarse for this matrix (relative \
+                     residual {rel:.2e} after refinement), and in double precision {why}"
+                )));
+            }
             self.factor_ldlt(a)?;
             self.stats.factorizations += 1;
             self.stats.factor_seconds += clock.elapsed().as_secs_f64();
@@ -865,6 +899,7 @@ mod tests {
             kind: Some(LinearKind::Ldlt),
             signs,
             single_from: 0,
+            out_of_memory: false,
             ..Default::default()
         };
         lu.factor(m).unwrap();
@@ -933,6 +968,7 @@ mod tests {
         };
         // v2: 4 GiB limit, 3 GiB used of which 1 GiB is inactive cache.
         let v2 = files(&[
+            ("/sys/fs/cgroup/job/cgroup.procs", "4242\n"),
             ("/sys/fs/cgroup/job/memory.max", "4294967296\n"),
             ("/sys/fs/cgroup/job/memory.current", "3221225472\n"),
             (
@@ -960,13 +996,14 @@ mod tests {
         ]);
         let cgroup = "9:name=systemd:/\n4:memory:/a/b\n1:cpu:/\n0::/\n";
         assert_eq!(cgroup_room(cgroup, v1), Some(1536 << 20));
-        // A v2 job's limit one level up binds its task's group; a v1
+        // A v2 job's limit one level up binds its task's group (which has
+        // no memory files of its own when the job's group does not
+        // delegate the controller); a v1
         // hierarchical limit binds below the group's own; a group whose
         // path is not mounted (no cgroup namespace) reads the root's; a
         // malformed line is skipped.
         let parent = files(&[
-            ("/sys/fs/cgroup/job/task/memory.current", "1073741824\n"),
-            ("/sys/fs/cgroup/job/task/memory.max", "max\n"),
+            ("/sys/fs/cgroup/job/task/cgroup.procs", "4242\n"),
             ("/sys/fs/cgroup/job/memory.max", "3221225472\n"),
             ("/sys/fs/cgroup/job/memory.current", "2147483648\n"),
         ]);

@@ -51,6 +51,11 @@ pub trait TransientSystem {
     /// The size of the local error estimate `e` in units of the error
     /// weights at `x` (≤ 1 passes), over the unknowns that are solved for.
     fn error_norm(&self, e: &[f64], x: &[f64]) -> f64;
+    /// Whether a failure is one a smaller step cannot mend (the machine's
+    /// memory exhausted): the loop then halts at once.
+    fn fatal(&self, _failure: &Self::Failure) -> bool {
+        false
+    }
 }
 
 /// The loop's controls.
@@ -261,7 +266,7 @@ where
                     observer.rejected(&counts);
                     h = hs * 0.25;
                     last_rejection = None;
-                    if h < h_min || rejected_in_a_row >= MAX_REJECTIONS {
+                    if h < h_min || rejected_in_a_row >= MAX_REJECTIONS || sys.fatal(&failure) {
                         let halt = Halt::Solve {
                             t: t_new,
                             x: xt,
@@ -541,7 +546,8 @@ mod tests {
 
     #[test]
     fn a_solve_that_always_fails_halts_with_the_state_it_failed_in() {
-        struct Failing;
+        /// fails every solve; fatally if `.0`
+        struct Failing(bool);
         impl TransientSystem for Failing {
             type Failure = &'static str;
             type Weights = ();
@@ -566,6 +572,9 @@ mod tests {
             fn error_norm(&self, _: &[f64], _: &[f64]) -> f64 {
                 0.0
             }
+            fn fatal(&self, _: &&'static str) -> bool {
+                self.0
+            }
         }
         struct Count(usize);
         impl StepObserver<Failing> for Count {
@@ -587,23 +596,27 @@ mod tests {
             breakpoints: vec![],
             output_times: vec![],
         };
-        let mut seen = Count(0);
-        let (counts, halt) = integrate(&mut Failing, &mut seen, &controls, vec![0.0]);
-        let Some(Halt::Solve {
-            t,
-            x,
-            rejections,
-            failure,
-            ..
-        }) = halt
-        else {
-            panic!("expected a solve halt");
-        };
-        assert_eq!(failure, "no");
-        assert_eq!(rejections, counts.rejected_steps);
-        assert_eq!(seen.0, rejections);
-        // The state holds the prescribed value at the failed step's time.
-        assert_eq!(x[0], t);
-        assert!(rejections <= MAX_REJECTIONS);
+        for fatal in [false, true] {
+            let mut seen = Count(0);
+            let (counts, halt) = integrate(&mut Failing(fatal), &mut seen, &controls, vec![0.0]);
+            let Some(Halt::Solve {
+                t,
+                x,
+                rejections,
+                failure,
+                ..
+            }) = halt
+            else {
+                panic!("expected a solve halt");
+            };
+            assert_eq!(failure, "no");
+            assert_eq!(rejections, counts.rejected_steps);
+            assert_eq!(seen.0, rejections);
+            // The state holds the prescribed value at the failed step's time.
+            assert_eq!(x[0], t);
+            assert!(rejections <= MAX_REJECTIONS);
+            // A failure no smaller step mends halts at the first.
+            assert_eq!(rejections == 1, fatal, "{rejections} rejections");
+        }
     }
 }
