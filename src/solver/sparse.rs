@@ -442,21 +442,26 @@ impl ScaledLu {
         self.stats.factor_seconds += clock.elapsed().as_secs_f64();
         planned?;
         let precision = self.stats.precision.unwrap_or_default();
-        let sym = self.cholesky.as_ref().expect("planned");
-        let par = faer::get_global_parallelism();
-        let scratch = match precision {
-            Precision::Single => sym.factorize_numeric_ldlt_scratch::<f32>(par, Default::default()),
-            Precision::Double => sym.factorize_numeric_ldlt_scratch::<f64>(par, Default::default()),
-        };
         let fits = factor_fits(
             self.stats.factor_nonzeros,
             precision,
             a.nnz(),
-            scratch.size_bytes(),
+            self.ldlt_scratch_bytes(precision),
             available_memory(),
         );
         self.out_of_memory = fits.is_err();
         fits
+    }
+
+    /// faer's workspace for a numeric LDLᵀ of the planned factor.
+    fn ldlt_scratch_bytes(&self, precision: Precision) -> usize {
+        let sym = self.cholesky.as_ref().expect("planned");
+        let par = faer::get_global_parallelism();
+        match precision {
+            Precision::Single => sym.factorize_numeric_ldlt_scratch::<f32>(par, Default::default()),
+            Precision::Double => sym.factorize_numeric_ldlt_scratch::<f64>(par, Default::default()),
+        }
+        .size_bytes()
     }
 
     fn plan_ldlt(&mut self, a: &SparseMatrix) -> Result<()> {
@@ -635,15 +640,12 @@ impl ScaledLu {
             let clock = std::time::Instant::now();
             self.stats.precision = Some(Precision::Double);
             // Twice the factor's values, in place of the f32 ones it frees.
-            let sym = self.cholesky.as_ref().expect("factored before");
-            let par = faer::get_global_parallelism();
-            let scratch = sym.factorize_numeric_ldlt_scratch::<f64>(par, Default::default());
             let freed = 4 * self.l_values32.len() as u64;
             let fits = factor_fits(
-                sym.len_val(),
+                self.stats.factor_nonzeros,
                 Precision::Double,
                 0,
-                scratch.size_bytes(),
+                self.ldlt_scratch_bytes(Precision::Double),
                 available_memory().map(|m| m + freed),
             );
             if let Err(e) = fits {
