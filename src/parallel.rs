@@ -474,8 +474,8 @@ mod tests {
             list.iter()
                 .map(|&k| {
                     let k = k as usize;
-                    let col = m.col_ptr.partition_point(|&p| p <= k) - 1;
-                    (m.row_idx[k], col)
+                    let col = m.col_ptr().partition_point(|&p| p <= k) - 1;
+                    (m.row_idx()[k], col)
                 })
                 .collect()
         };

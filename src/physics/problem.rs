@@ -428,7 +428,7 @@ impl Problem3d {
         // count is the sum of the ranks' own rows'.
         let nonzeros = if world.size > 1 {
             let own = (0..matrix.nnz())
-                .filter(|&k| row_owner[matrix.row_idx[k]] == me)
+                .filter(|&k| row_owner[matrix.row_idx()[k]] == me)
                 .count();
             crate::parallel::sum_one(own as f64)? as usize
         } else {

@@ -367,7 +367,7 @@ mod tests {
         // rows[k]: the pattern of column k of L below the diagonal
         let mut rows: Vec<std::collections::BTreeSet<usize>> = vec![Default::default(); n];
         for j in 0..n {
-            for &i in &a.row_idx[a.col_ptr[j]..a.col_ptr[j + 1]] {
+            for &i in &a.row_idx()[a.col_ptr()[j]..a.col_ptr()[j + 1]] {
                 let (r, c) = (position[i], position[j]);
                 if r > c {
                     rows[c].insert(r);
@@ -395,7 +395,7 @@ mod tests {
         cliques.push((0..4 * 81).chain([n]).collect());
         let a = SparseMatrix::from_cliques(n + 1, &cliques);
         points.push([0.0, 0.0, 0.0]);
-        let order = nested_dissection(&a.col_ptr, &a.row_idx, &points);
+        let order = nested_dissection(a.col_ptr(), a.row_idx(), &points);
         let mut seen = order.clone();
         seen.sort_unstable();
         assert_eq!(seen, (0..n + 1).collect::<Vec<_>>());
@@ -411,7 +411,7 @@ mod tests {
         let (cliques, points) = grid(20);
         let a = SparseMatrix::from_cliques(points.len(), &cliques);
         let natural: Vec<usize> = (0..a.n).collect();
-        let nd = nested_dissection(&a.col_ptr, &a.row_idx, &points);
+        let nd = nested_dissection(a.col_ptr(), a.row_idx(), &points);
         let (f_nat, f_nd) = (factor_nonzeros(&a, &natural), factor_nonzeros(&a, &nd));
         assert!(
             (f_nd as f64) < 0.55 * f_nat as f64,

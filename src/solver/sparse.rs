@@ -27,6 +27,7 @@ use faer::sparse::linalg::cholesky::{
 use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use faer::{Conj, Par, Side};
+use rayon::prelude::*;
 
 /// Free unknowns below which LDLᵀ factors on one thread (see its use):
 /// between the default mesh's 8.5k and the 29k cylinder's 24.6k.
@@ -82,53 +83,128 @@ pub enum LinearKind {
     Petsc,
 }
 
-/// A square CSC pattern with values.
+/// A square CSC pattern with values. The pattern is faer's, held once
+/// (its column pointers and row indices are the two largest arrays of a
+/// run after the factor: 0.7 GB each at 10⁶ unknowns).
 pub struct SparseMatrix {
     pub n: usize,
-    pub col_ptr: Vec<usize>,
-    pub row_idx: Vec<usize>,
     pub values: Vec<f64>,
     symbolic: SymbolicSparseColMat<usize>,
 }
 
+/// Columns whose rows `from_cliques` gathers in one piece of work.
+const PATTERN_BLOCK: usize = 16_384;
+
 impl SparseMatrix {
-    /// Build the pattern from the sets of coupled unknowns (one per element).
+    /// Build the pattern from the sets of coupled unknowns (one per
+    /// element): column `j` holds the unknowns of every clique that holds
+    /// `j`. Two passes over the columns in parallel blocks, counting and
+    /// then writing each column's sorted rows in place, with a marker per
+    /// block for the duplicates: no list per column, whose sum before
+    /// deduplication (34² entries per element) took 2.1 GB at 10⁶
+    /// unknowns and left the heap fragmented for the rest of the run.
     pub fn from_cliques(n: usize, cliques: &[Vec<usize>]) -> Self {
-        let mut cols: Vec<Vec<usize>> = vec![Vec::new(); n];
+        // the cliques holding each unknown, as a CSR of the transpose
+        let mut first = vec![0usize; n + 1];
         for c in cliques {
             for &j in c {
-                cols[j].extend_from_slice(c);
+                first[j + 1] += 1;
             }
         }
-        let mut col_ptr = Vec::with_capacity(n + 1);
-        let mut row_idx = Vec::new();
-        col_ptr.push(0);
-        for col in cols.iter_mut() {
-            col.sort_unstable();
-            col.dedup();
-            row_idx.extend_from_slice(col);
-            col_ptr.push(row_idx.len());
+        for j in 0..n {
+            first[j + 1] += first[j];
         }
-        let symbolic =
-            SymbolicSparseColMat::new_checked(n, n, col_ptr.clone(), None, row_idx.clone());
-        let nnz = row_idx.len();
+        let mut member = vec![0usize; first[n]];
+        let mut cursor = first.clone();
+        for (k, c) in cliques.iter().enumerate() {
+            for &j in c {
+                member[cursor[j]] = k;
+                cursor[j] += 1;
+            }
+        }
+        drop(cursor);
+        // `visit(j, mark, f)` calls `f` once for each row of column `j`
+        let visit = |j: usize, mark: &mut [usize], f: &mut dyn FnMut(usize)| {
+            for &k in &member[first[j]..first[j + 1]] {
+                for &i in &cliques[k] {
+                    if mark[i] != j {
+                        mark[i] = j;
+                        f(i);
+                    }
+                }
+            }
+        };
+        let blocks: Vec<std::ops::Range<usize>> = (0..n)
+            .step_by(PATTERN_BLOCK)
+            .map(|a| a..(a + PATTERN_BLOCK).min(n))
+            .collect();
+        let counts: Vec<Vec<usize>> = blocks
+            .par_iter()
+            .map(|cols| {
+                let mut mark = vec![usize::MAX; n];
+                cols.clone()
+                    .map(|j| {
+                        let mut count = 0;
+                        visit(j, &mut mark, &mut |_| count += 1);
+                        count
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut col_ptr = Vec::with_capacity(n + 1);
+        col_ptr.push(0);
+        for c in counts.iter().flatten() {
+            col_ptr.push(col_ptr.last().copied().unwrap_or(0) + c);
+        }
+        drop(counts);
+        let nnz = col_ptr[n];
+        let mut row_idx = vec![0usize; nnz];
+        let mut pieces = Vec::with_capacity(blocks.len());
+        let mut rest = &mut row_idx[..];
+        for cols in &blocks {
+            let (piece, tail) = rest.split_at_mut(col_ptr[cols.end] - col_ptr[cols.start]);
+            pieces.push(piece);
+            rest = tail;
+        }
+        blocks.par_iter().zip(pieces).for_each(|(cols, piece)| {
+            let mut mark = vec![usize::MAX; n];
+            let base = col_ptr[cols.start];
+            for j in cols.clone() {
+                let rows = &mut piece[col_ptr[j] - base..col_ptr[j + 1] - base];
+                let mut at = 0;
+                visit(j, &mut mark, &mut |i| {
+                    rows[at] = i;
+                    at += 1;
+                });
+                rows.sort_unstable();
+            }
+        });
+        let symbolic = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
         Self {
             n,
-            col_ptr,
-            row_idx,
             values: vec![0.0; nnz],
             symbolic,
         }
     }
 
+    /// The start of each column's entries in `values` (n + 1 of them).
+    pub fn col_ptr(&self) -> &[usize] {
+        self.symbolic.col_ptr()
+    }
+
+    /// The row of each entry, sorted within each column.
+    pub fn row_idx(&self) -> &[usize] {
+        self.symbolic.row_idx()
+    }
+
     /// Position of `(row, col)` in `values`.
     pub fn position(&self, row: usize, col: usize) -> Option<usize> {
-        let s = &self.row_idx[self.col_ptr[col]..self.col_ptr[col + 1]];
-        s.binary_search(&row).ok().map(|k| self.col_ptr[col] + k)
+        let s = &self.row_idx()[self.col_ptr()[col]..self.col_ptr()[col + 1]];
+        s.binary_search(&row).ok().map(|k| self.col_ptr()[col] + k)
     }
 
     pub fn nnz(&self) -> usize {
-        self.row_idx.len()
+        self.row_idx().len()
     }
 
     /// `y = A x`
@@ -140,8 +216,8 @@ impl SparseMatrix {
     pub fn mul_values(&self, values: &[f64], x: &[f64], y: &mut [f64]) {
         y.iter_mut().for_each(|v| *v = 0.0);
         for j in 0..self.n {
-            for k in self.col_ptr[j]..self.col_ptr[j + 1] {
-                y[self.row_idx[k]] += values[k] * x[j];
+            for k in self.col_ptr()[j]..self.col_ptr()[j + 1] {
+                y[self.row_idx()[k]] += values[k] * x[j];
             }
         }
     }
@@ -392,8 +468,8 @@ impl ScaledLu {
             .collect();
         self.scaled.resize(a.values.len(), 0.0);
         for j in 0..a.n {
-            for k in a.col_ptr[j]..a.col_ptr[j + 1] {
-                self.scaled[k] = a.values[k] * self.scale[a.row_idx[k]] * self.scale[j];
+            for k in a.col_ptr()[j]..a.col_ptr()[j + 1] {
+                self.scaled[k] = a.values[k] * self.scale[a.row_idx()[k]] * self.scale[j];
             }
         }
         if self.scaled.iter().any(|v| !v.is_finite()) {
@@ -529,7 +605,7 @@ impl ScaledLu {
         if self.points.len() != a.n {
             return Ok((amd, "AMD"));
         }
-        let forward = super::ordering::nested_dissection(&a.col_ptr, &a.row_idx, &self.points);
+        let forward = super::ordering::nested_dissection(a.col_ptr(), a.row_idx(), &self.points);
         let mut inverse = vec![0; a.n];
         for (k, &j) in forward.iter().enumerate() {
             inverse[j] = k;
@@ -684,19 +760,19 @@ fn mirror_upper(a: &SparseMatrix, values: &mut [f64]) {
     // per column finds each one's mirror without a search.
     let mut cursor: Vec<usize> = (0..a.n)
         .map(|j| {
-            let col = &a.row_idx[a.col_ptr[j]..a.col_ptr[j + 1]];
-            a.col_ptr[j] + col.partition_point(|&i| i <= j)
+            let col = &a.row_idx()[a.col_ptr()[j]..a.col_ptr()[j + 1]];
+            a.col_ptr()[j] + col.partition_point(|&i| i <= j)
         })
         .collect();
     for r in 0..a.n {
-        for k in a.col_ptr[r]..a.col_ptr[r + 1] {
-            let j = a.row_idx[k];
+        for k in a.col_ptr()[r]..a.col_ptr()[r + 1] {
+            let j = a.row_idx()[k];
             if j >= r {
                 break;
             }
             let m = cursor[j];
             assert_eq!(
-                a.row_idx[m], r,
+                a.row_idx()[m], r,
                 "LDLᵀ needs a structurally symmetric pattern"
             );
             values[m] = values[k];
@@ -708,13 +784,12 @@ fn mirror_upper(a: &SparseMatrix, values: &mut [f64]) {
 /// `y = M x` for a symmetric `M` with `values` on `a`'s pattern: column j
 /// is row j, so each entry of y is a dot product (in parallel, no scatter).
 fn symmetric_product(a: &SparseMatrix, values: &[f64], x: &[f64], y: &mut [f64]) {
-    use rayon::prelude::*;
     y.par_iter_mut()
         .enumerate()
         .with_min_len(4096)
         .for_each(|(j, yj)| {
-            let span = a.col_ptr[j]..a.col_ptr[j + 1];
-            *yj = a.row_idx[span.clone()]
+            let span = a.col_ptr()[j]..a.col_ptr()[j + 1];
+            *yj = a.row_idx()[span.clone()]
                 .iter()
                 .zip(&values[span])
                 .map(|(&i, v)| v * x[i])
@@ -775,6 +850,39 @@ fn solve_ldlt<T: faer::traits::ComplexField>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn pattern_from_cliques_is_the_union_of_their_couplings() {
+        // Cliques overlapping at random, some repeating an unknown, over
+        // more columns than one block holds (the blocks' seams), against
+        // the pattern written out as a set.
+        let n = PATTERN_BLOCK + 300;
+        let mut seed = 7u64;
+        let mut next = |m: usize| {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 33) as usize % m
+        };
+        let cliques: Vec<Vec<usize>> = (0..n / 3)
+            .map(|_| {
+                let base = next(n);
+                (0..1 + next(6)).map(|_| (base + next(40)) % n).collect()
+            })
+            .collect();
+        let m = SparseMatrix::from_cliques(n, &cliques);
+        let mut expected = std::collections::BTreeSet::new();
+        for c in &cliques {
+            for &i in c {
+                for &j in c {
+                    expected.insert((j, i));
+                }
+            }
+        }
+        let got: Vec<(usize, usize)> = (0..n)
+            .flat_map(|j| m.row_idx()[m.col_ptr()[j]..m.col_ptr()[j + 1]].iter().map(move |&i| (j, i)))
+            .collect();
+        assert_eq!(got, expected.into_iter().collect::<Vec<_>>());
+        assert_eq!(m.values.len(), m.nnz());
+    }
 
     #[test]
     fn badly_scaled_saddle_point_is_solved_accurately() {

@@ -298,8 +298,8 @@ impl Map {
         // of no free unknown is a decoupled unit row.
         let mut count = vec![0usize; n + 1];
         for j in 0..a.n {
-            for k in a.col_ptr[j]..a.col_ptr[j + 1] {
-                count[row_of[a.row_idx[k]] + 1] += 1;
+            for k in a.col_ptr()[j]..a.col_ptr()[j + 1] {
+                count[row_of[a.row_idx()[k]] + 1] += 1;
             }
         }
         for r in 0..n {
@@ -315,8 +315,8 @@ impl Map {
         let mut col = vec![0i32; nnz];
         let mut src = vec![usize::MAX; nnz];
         for j in 0..a.n {
-            for k in a.col_ptr[j]..a.col_ptr[j + 1] {
-                let r = row_of[a.row_idx[k]];
+            for k in a.col_ptr()[j]..a.col_ptr()[j + 1] {
+                let r = row_of[a.row_idx()[k]];
                 col[next[r]] = row_of[j] as i32;
                 src[next[r]] = k;
                 next[r] += 1;
@@ -623,14 +623,14 @@ impl LinearSolver for PetscKrylov {
         // Column of each CSC entry, for the column scale.
         let mut col_of = vec![0usize; a.nnz()];
         for j in 0..a.n {
-            col_of[a.col_ptr[j]..a.col_ptr[j + 1]].fill(j);
+            col_of[a.col_ptr()[j]..a.col_ptr()[j + 1]].fill(j);
         }
         let own = map.ptr[lo] as usize..map.ptr[hi] as usize;
         for (v, &k) in map.val[own.clone()].iter_mut().zip(&map.src[own.clone()]) {
             *v = if k == usize::MAX {
                 1.0
             } else {
-                a.values[k] * sf(map.is_p[a.row_idx[k]]) * sf(map.is_p[col_of[k]])
+                a.values[k] * sf(map.is_p[a.row_idx()[k]]) * sf(map.is_p[col_of[k]])
             };
         }
         // Agreed: a rank that returned alone would leave the others
