@@ -1,6 +1,9 @@
 //! Parallel assembly with a deterministic scatter: two runs, one on one
 //! thread and one on two, give identical files (the elements' sums are
-//! added in element order whatever the thread count).
+//! added in element order whatever the thread count). A third works each
+//! element's quadrature geometry and matrix positions out at every
+//! assembly instead of keeping them (what meshes of over 100,000 elements
+//! do) and must give the same files too.
 
 mod common;
 use common::scratch_dir;
@@ -9,8 +12,9 @@ use std::process::Command;
 #[test]
 fn two_runs_write_identical_results() {
     let mut outputs = Vec::new();
-    for k in 0..2 {
+    for k in 0..3 {
         let out = scratch_dir(&format!("det{k}"));
+        let keep = format!("solver.keep_element_data={}", k < 2);
         let o = Command::new(env!("CARGO_BIN_EXE_biphasic"))
             .args([
                 "run",
@@ -21,6 +25,8 @@ fn two_runs_write_identical_results() {
                 "time.t_end=3.0",
                 "--set",
                 "output.times=[3.0]",
+                "--set",
+                &keep,
             ])
             .current_dir(env!("CARGO_MANIFEST_DIR"))
             .env("RAYON_NUM_THREADS", if k == 0 { "1" } else { "2" })
@@ -40,5 +46,9 @@ fn two_runs_write_identical_results() {
     assert!(
         outputs[0].1 == outputs[1].1,
         "result_0000.vtu differs between runs"
+    );
+    assert!(
+        outputs[2] == outputs[1],
+        "recomputing the element data changed the results"
     );
 }

@@ -1412,6 +1412,7 @@ impl Case {
                 output_times: self.output.times.clone(),
                 output_groups,
                 probes,
+                keep_element_data: s.keep_element_data,
             },
         })
     }

@@ -482,4 +482,8 @@ pub struct SolverInput {
     /// exact degree of the tetrahedron quadrature: 5 (default, 14 points) or 7 (125 points)
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub quadrature_degree: Option<usize>,
+    /// keep each element's quadrature geometry and matrix positions
+    /// between assemblies (default: on meshes of up to 100,000 elements)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub keep_element_data: Option<bool>,
 }

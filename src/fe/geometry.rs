@@ -2,7 +2,12 @@
 
 use super::basis::{p1, p2};
 use super::quadrature::tet_degree5;
+use crate::mesh::Mesh;
 use nalgebra::{Matrix3, Vector3};
+use rayon::prelude::*;
+
+/// A quadrature rule on the reference tetrahedron: points and weights.
+pub type Rule = (Vec<Vector3<f64>>, Vec<f64>);
 
 /// One quadrature point of one element in the reference configuration.
 #[derive(Clone, Debug)]
@@ -31,6 +36,16 @@ pub fn gradients_at(
     xi: &Vector3<f64>,
 ) -> Option<(f64, Matrix3<f64>, [f64; 10], [Vector3<f64>; 10])> {
     let (n, d) = p2(xi);
+    let (det, inv_t, g) = map_at(x, &d)?;
+    Some((det, inv_t, n, g))
+}
+
+/// `(det ∂X/∂ξ, (∂X/∂ξ)⁻ᵀ, Grad N)` for nodes `x` from the P2 functions'
+/// reference gradients `d` at a point; `None` where the map is inverted.
+fn map_at(
+    x: &[Vector3<f64>],
+    d: &[Vector3<f64>; 10],
+) -> Option<(f64, Matrix3<f64>, [Vector3<f64>; 10])> {
     let mut jac = Matrix3::zeros();
     for a in 0..10 {
         jac += x[a] * d[a].transpose();
@@ -44,7 +59,52 @@ pub fn gradients_at(
     for a in 0..10 {
         g[a] = inv_t * d[a];
     }
-    Some((det, inv_t, n, g))
+    Some((det, inv_t, g))
+}
+
+/// A rule's points with the P2 and P1 functions and their reference
+/// gradients evaluated there, once for all elements.
+pub struct RuleTable {
+    points: Vec<ReferencePoint>,
+}
+
+struct ReferencePoint {
+    weight: f64,
+    n: [f64; 10],
+    d: [Vector3<f64>; 10],
+    n_p: [f64; 4],
+    dp: [Vector3<f64>; 4],
+}
+
+impl RuleTable {
+    pub fn new(rule: &Rule) -> Self {
+        let (pts, w) = rule;
+        let points = pts
+            .iter()
+            .zip(w)
+            .map(|(xi, &weight)| {
+                let (n, d) = p2(xi);
+                let (n_p, dp) = p1(xi);
+                ReferencePoint {
+                    weight,
+                    n,
+                    d,
+                    n_p,
+                    dp,
+                }
+            })
+            .collect();
+        Self { points }
+    }
+
+    /// Points per element.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
 }
 
 impl ElementGeometry {
@@ -55,30 +115,142 @@ impl ElementGeometry {
     }
 
     /// With a given rule `(points, weights)`.
-    pub fn with_rule(x: &[Vector3<f64>], rule: &(Vec<Vector3<f64>>, Vec<f64>)) -> Option<Self> {
-        let (pts, w) = rule;
-        let mut points = Vec::with_capacity(pts.len());
-        for (xi, wq) in pts.iter().zip(w.iter()) {
-            let (det, inv_t, n, grad_u) = gradients_at(x, xi)?;
-            let (n_p, dp) = p1(xi);
+    pub fn with_rule(x: &[Vector3<f64>], rule: &Rule) -> Option<Self> {
+        Self::with_table(x, &RuleTable::new(rule))
+    }
+
+    fn with_table(x: &[Vector3<f64>], table: &RuleTable) -> Option<Self> {
+        let mut g = Self::empty();
+        g.refill(x, table).then_some(g)
+    }
+
+    /// Work the points out again for nodes `x`, in the storage already
+    /// held (no allocation once it has grown to the rule's size); false
+    /// where the map is inverted at a point.
+    pub fn refill(&mut self, x: &[Vector3<f64>], table: &RuleTable) -> bool {
+        self.points.clear();
+        for r in &table.points {
+            let Some((det, inv_t, grad_u)) = map_at(x, &r.d) else {
+                return false;
+            };
             let mut grad_p = [Vector3::zeros(); 4];
             for b in 0..4 {
-                grad_p[b] = inv_t * dp[b];
+                grad_p[b] = inv_t * r.dp[b];
             }
-            let pos = (0..10).fold(Vector3::zeros(), |s, a| s + x[a] * n[a]);
-            points.push(QuadPoint {
-                dv: wq * det,
+            let pos = (0..10).fold(Vector3::zeros(), |s, a| s + x[a] * r.n[a]);
+            self.points.push(QuadPoint {
+                dv: r.weight * det,
                 x: pos,
                 grad_u,
-                n_p,
+                n_p: r.n_p,
                 grad_p,
             });
         }
-        Some(Self { points })
+        true
     }
 
     pub fn volume(&self) -> f64 {
         self.points.iter().map(|q| q.dv).sum()
+    }
+}
+
+/// The reference geometry of every element of a mesh at the quadrature
+/// points: kept, or worked out again at each use.
+///
+/// DESIGN: a kept element costs 400 bytes a point (5.6 KB with the degree-5
+/// rule's 14), 1.27 GB on the 10⁶-unknown cylinder, whose factor leaves no
+/// room for it under 16 GiB; working the points out again costs a few
+/// hundred flops a point against the thousands of the kernel's. Either way
+/// the same function computes them from the same nodes, so the results do
+/// not depend on the choice, bit for bit. Each element's volume is kept.
+pub struct MeshGeometry {
+    rule: RuleTable,
+    kept: Vec<ElementGeometry>,
+    volumes: Vec<f64>,
+}
+
+impl MeshGeometry {
+    /// The geometry of `mesh`'s elements with `rule`, kept if `keep`.
+    /// `Err(e)` with the lowest element whose map is inverted at a point.
+    pub fn new(mesh: &Mesh, rule: Rule, keep: bool) -> Result<Self, usize> {
+        let rule = RuleTable::new(&rule);
+        let element = |e: usize, g: &mut ElementGeometry| g.refill(&element_nodes(mesh, e), &rule);
+        let (kept, volumes): (Vec<ElementGeometry>, Vec<f64>) = if keep {
+            let kept: Vec<Option<ElementGeometry>> = (0..mesh.tets.len())
+                .into_par_iter()
+                .map(|e| ElementGeometry::with_table(&element_nodes(mesh, e), &rule))
+                .collect();
+            if let Some(e) = kept.iter().position(Option::is_none) {
+                return Err(e);
+            }
+            let kept: Vec<ElementGeometry> = kept.into_iter().flatten().collect();
+            let volumes = kept.iter().map(ElementGeometry::volume).collect();
+            (kept, volumes)
+        } else {
+            let volumes: Vec<f64> = (0..mesh.tets.len())
+                .into_par_iter()
+                .map_init(ElementGeometry::empty, |g, e| {
+                    if element(e, g) {
+                        g.volume()
+                    } else {
+                        f64::NAN
+                    }
+                })
+                .collect();
+            if let Some(e) = volumes.iter().position(|v| v.is_nan()) {
+                return Err(e);
+            }
+            (Vec::new(), volumes)
+        };
+        Ok(Self {
+            rule,
+            kept,
+            volumes,
+        })
+    }
+
+    /// Quadrature points per element.
+    pub fn points_per_element(&self) -> usize {
+        self.rule.len()
+    }
+
+    /// The reference volume of each element (m³).
+    pub fn volumes(&self) -> &[f64] {
+        &self.volumes
+    }
+
+    /// Whether every element's points are kept.
+    pub fn is_kept(&self) -> bool {
+        !self.kept.is_empty() || self.volumes.is_empty()
+    }
+
+    /// Element `e` of `mesh` (the mesh this was built from): the kept one,
+    /// or worked out into `scratch` (see [`ElementGeometry::empty`]).
+    pub fn element<'a>(
+        &'a self,
+        mesh: &Mesh,
+        e: usize,
+        scratch: &'a mut ElementGeometry,
+    ) -> &'a ElementGeometry {
+        if let Some(g) = self.kept.get(e) {
+            return g;
+        }
+        let valid = scratch.refill(&element_nodes(mesh, e), &self.rule);
+        debug_assert!(valid, "every element was checked when built");
+        scratch
+    }
+}
+
+/// The 10 node positions of element `e`.
+fn element_nodes(mesh: &Mesh, e: usize) -> [Vector3<f64>; 10] {
+    let t = &mesh.tets[e];
+    std::array::from_fn(|a| mesh.nodes[t[a]])
+}
+
+impl ElementGeometry {
+    /// No points: storage for [`MeshGeometry::element`] to fill.
+    pub fn empty() -> Self {
+        Self { points: Vec::new() }
     }
 }
 

@@ -261,11 +261,11 @@ pub fn cell_fields(pb: &Problem3d, x: &[f64]) -> CellFields {
         .tets
         .par_iter()
         .enumerate()
-        .map(|(e, t)| {
+        .map_init(crate::fe::ElementGeometry::empty, |g, (e, t)| {
             let u: [Vector3<f64>; 10] = crate::fe::dofs::element_u(x, t);
             let p = crate::fe::dofs::element_p(x, pb.n_u, &pb.vertex_of, t);
-            let g = &pb.geometry[e];
-            let ve = g.volume();
+            let g = pb.geometry.element(mesh, e, g);
+            let ve = pb.geometry.volumes()[e];
             let m = pb.setup.mixture_of(e);
             let mut acc = [0.0f64; 18];
             let mut sums = Vec::with_capacity(g.points.len());

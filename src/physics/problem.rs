@@ -14,6 +14,7 @@ use super::element::{
 };
 use crate::error::{Error, Result};
 use crate::fe::dofs::{element_u, P_NODES, U_DOFS};
+use crate::fe::geometry::MeshGeometry;
 use crate::fe::ElementGeometry;
 use crate::load::LoadCurve;
 use crate::material::Mixture;
@@ -48,6 +49,10 @@ pub struct Controls {
     pub output_groups: Option<Vec<usize>>,
     /// points whose p, J and u the history records
     pub probes: Vec<super::observe::Probe>,
+    /// keep each element's quadrature geometry and matrix positions
+    /// (`None`: if the mesh has at most [`KEEP_ELEMENT_DATA_UP_TO`]
+    /// elements); the tests set it both ways to see the same results
+    pub keep_element_data: Option<bool>,
 }
 
 /// Everything the 3D solver needs, validated.
@@ -161,7 +166,7 @@ pub struct SmallestJ {
 /// The discrete problem on a mesh.
 pub struct Problem3d {
     pub setup: Setup3d,
-    pub geometry: Vec<ElementGeometry>,
+    pub geometry: MeshGeometry,
     /// vertex (P1) index of each node, if it is a corner
     pub vertex_of: Vec<Option<usize>>,
     pub vertex_nodes: Vec<usize>,
@@ -175,8 +180,11 @@ pub struct Problem3d {
     free_first: Vec<usize>,
     /// the 34 global unknowns of each element
     dofs: Vec<[usize; LOCAL_DOFS]>,
-    /// value positions of each element's 34×34 block (u32::MAX: not free)
+    /// value positions of each own element's 34×34 block (u32::MAX: not
+    /// free), if kept (see [`KEEP_ELEMENT_DATA_UP_TO`])
     positions: Vec<Vec<u32>>,
+    /// an assembly chunk's positions, where they are not kept
+    chunk_positions: Vec<u32>,
     /// one element matrix per element of an assembly chunk, kept across
     /// assemblies (see [`Problem3d::assemble`])
     element_matrices: Vec<LocalMatrix>,
@@ -229,6 +237,17 @@ pub struct Problem3d {
 /// Elements assembled in parallel between two in-order scatters.
 const CHUNK: usize = 512;
 
+/// Meshes of up to this many elements keep each element's quadrature
+/// geometry and the positions of its matrix entries (10.2 KB an element);
+/// larger ones work them out again at each assembly, so that the 10⁶-unknown
+/// cylinder (226,722 elements: 2.3 GB kept) fits its 11.3 GB factor within
+/// 16 GiB. Keeping them saves a fifth of an assembly (the 29k cylinder's
+/// whole run, two alternated pairs: 15.8–16.2 s kept, 20.0–21.2 s worked
+/// out, on a slow day), and the 300k cylinder (58,000 elements) keeps
+/// them; the results are the same either way, bit for bit (`MeshGeometry`,
+/// `tests/determinism_3d.rs`).
+const KEEP_ELEMENT_DATA_UP_TO: usize = 100_000;
+
 /// Largest accepted Newton correction, in units of the time integrator's
 /// error weights: the algebraic error stays a tenth of the local time error.
 pub const NEWTON_CORRECTION: f64 = 0.1;
@@ -247,16 +266,22 @@ impl Problem3d {
     pub fn new(setup: Setup3d) -> Result<Self> {
         let mesh = &setup.mesh;
         let nn = mesh.nodes.len();
-        let mut geometry = Vec::with_capacity(mesh.tets.len());
         // Degree 5 by default; a degree-7 collapsed rule checks it (tests/quadrature_3d.rs).
         let rule = match setup.controls.quadrature_degree {
             7 => crate::fe::quadrature::tet_collapsed(5),
             _ => crate::fe::quadrature::tet_degree5(),
         };
-        for (e, t) in mesh.tets.iter().enumerate() {
-            let x: Vec<Vector3<f64>> = t.iter().map(|&i| mesh.nodes[i]).collect();
-            geometry.push(ElementGeometry::with_rule(&x, &rule).ok_or_else(|| Error::Mesh { path: "mesh".into(), message: format!("element {} has an inverted curved geometry (negative Jacobian at a quadrature point)", mesh.tet_ids[e]) })?);
-        }
+        let keep = setup
+            .controls
+            .keep_element_data
+            .unwrap_or(mesh.tets.len() <= KEEP_ELEMENT_DATA_UP_TO);
+        let geometry = MeshGeometry::new(mesh, rule, keep).map_err(|e| Error::Mesh {
+            path: "mesh".into(),
+            message: format!(
+                "element {} has an inverted curved geometry (negative Jacobian at a quadrature point)",
+                mesh.tet_ids[e]
+            ),
+        })?;
         let mut vertex_of = vec![None; nn];
         let mut vertex_nodes = Vec::new();
         for t in &mesh.tets {
@@ -317,7 +342,7 @@ impl Problem3d {
     #[allow(clippy::too_many_arguments)]
     fn with_constraints(
         setup: Setup3d,
-        geometry: Vec<ElementGeometry>,
+        geometry: MeshGeometry,
         vertex_of: Vec<Option<usize>>,
         vertex_nodes: Vec<usize>,
         constraints: crate::bc::Constraints,
@@ -416,7 +441,8 @@ impl Problem3d {
                 })
                 .collect(),
         };
-        let (matrix, positions) = element_pattern(n_free, &dofs, &free, &held, &own_elements);
+        let keep = geometry.is_kept();
+        let (matrix, positions) = element_pattern(n_free, &dofs, &free, &held, &own_elements, keep);
         let interface = partition
             .as_ref()
             .map(|p| {
@@ -434,7 +460,7 @@ impl Problem3d {
         } else {
             matrix.nnz()
         };
-        let volume: f64 = geometry.iter().map(|g| g.volume()).sum();
+        let volume: f64 = geometry.volumes().iter().sum();
         let length_scale = volume.cbrt();
         let hm = setup.mixture.solid.hm();
         // Expected pivot signs of the quasi-definite matrix: + for u, − for p.
@@ -450,7 +476,7 @@ impl Problem3d {
                 .iter()
                 .map(|d| std::array::from_fn(|b| d[U_DOFS + b]))
                 .collect(),
-            p_cell_volumes: geometry.iter().map(|g| g.volume()).collect(),
+            p_cell_volumes: geometry.volumes().to_vec(),
             pressure_nodes: vertex_nodes.clone(),
             node_owner,
         };
@@ -479,6 +505,7 @@ impl Problem3d {
             free_first,
             dofs,
             positions,
+            chunk_positions: Vec::new(),
             element_matrices: Vec::new(),
             history_volumes: Vec::new(),
             history_stride: 0,
@@ -530,6 +557,7 @@ impl Problem3d {
         let own = std::mem::take(&mut self.own_elements);
         let ne = own.len();
         let mut buffer = std::mem::take(&mut self.element_matrices);
+        let mut chunk_positions = std::mem::take(&mut self.chunk_positions);
         if tangent && buffer.len() < CHUNK.min(ne) {
             buffer.resize(CHUNK.min(ne), LocalMatrix::zeros());
         }
@@ -538,7 +566,7 @@ impl Problem3d {
         while start < ne && outcome.is_ok() {
             let end = (start + CHUNK).min(ne);
             let this = &*self;
-            let element = |i: usize, k: Option<&mut LocalMatrix>| {
+            let element = |g: &mut ElementGeometry, i: usize, k: Option<&mut LocalMatrix>| {
                 let e = own[i];
                 let t = &mesh.tets[e];
                 let u = element_u(x, t);
@@ -546,7 +574,7 @@ impl Problem3d {
                 let nq = this.history_stride;
                 kernel_into(
                     this.setup.mixture_of(e),
-                    &this.geometry[e],
+                    this.geometry.element(mesh, e, g),
                     &u,
                     &p,
                     &this.history_volumes[i * nq..(i + 1) * nq],
@@ -565,12 +593,12 @@ impl Problem3d {
                 (start..end)
                     .into_par_iter()
                     .zip(buffer[..end - start].par_iter_mut())
-                    .map(|(i, k)| element(i, Some(k)))
+                    .map_init(ElementGeometry::empty, |g, (i, k)| element(g, i, Some(k)))
                     .collect()
             } else {
                 (start..end)
                     .into_par_iter()
-                    .map(|i| element(i, None))
+                    .map_init(ElementGeometry::empty, |g, i| element(g, i, None))
                     .collect()
             };
             for (k, res) in residuals.into_iter().enumerate() {
@@ -587,16 +615,32 @@ impl Problem3d {
                 }
             }
             if tangent && outcome.is_ok() {
-                scatter(
-                    &mut self.matrix.values,
-                    &self.positions,
-                    &own[start..end],
-                    &buffer[..end - start],
-                );
+                let block = LOCAL_DOFS * LOCAL_DOFS;
+                if self.positions.is_empty() {
+                    chunk_positions.resize(CHUNK * block, u32::MAX);
+                    let (matrix, free, dofs) = (&self.matrix, &self.free, &self.dofs);
+                    chunk_positions
+                        .par_chunks_mut(block)
+                        .zip(&own[start..end])
+                        .for_each(|(out, &e)| element_positions(matrix, free, &dofs[e], out));
+                    scatter(
+                        &mut self.matrix.values,
+                        |k| &chunk_positions[k * block..(k + 1) * block],
+                        &buffer[..end - start],
+                    );
+                } else {
+                    let (positions, elements) = (&self.positions, &own[start..end]);
+                    scatter(
+                        &mut self.matrix.values,
+                        |k| &positions[elements[k]],
+                        &buffer[..end - start],
+                    );
+                }
             }
             start = end;
         }
         self.element_matrices = buffer;
+        self.chunk_positions = chunk_positions;
         self.own_elements = own;
         if self.world.size > 1 {
             agree_on_elements(&mut outcome, self.world)?;
@@ -653,16 +697,16 @@ impl Problem3d {
     /// (`element::history_volumes`), for every assembly of its Newton
     /// iterations.
     fn fill_history_volumes(&mut self, x_n: &[f64], x_nm1: &[f64], history: &History) {
-        let nq = self.geometry.first().map_or(1, |g| g.points.len());
+        let nq = self.geometry.points_per_element();
         let mut out = std::mem::take(&mut self.history_volumes);
         out.resize(self.own_elements.len() * nq, 0.0);
         let (mesh, geometry) = (&self.setup.mesh, &self.geometry);
         out.par_chunks_mut(nq)
             .zip(self.own_elements.par_iter())
-            .for_each(|(o, &e)| {
+            .for_each_init(ElementGeometry::empty, |g, (o, &e)| {
                 let t = &mesh.tets[e];
                 let (un, unm1) = (element_u(x_n, t), element_u(x_nm1, t));
-                history_volumes(&geometry[e], &un, &unm1, history, o);
+                history_volumes(geometry.element(mesh, e, g), &un, &unm1, history, o);
             });
         self.history_volumes = out;
         self.history_stride = nq;
@@ -832,6 +876,7 @@ impl Problem3d {
                 &self.free,
                 &all,
                 &self.own_elements,
+                self.geometry.is_kept(),
             );
             self.matrix = matrix;
             self.positions = positions;
@@ -850,10 +895,12 @@ impl Problem3d {
         let mesh = &self.setup.mesh;
         (0..mesh.tets.len())
             .into_par_iter()
-            .map(|e| {
+            .map_init(ElementGeometry::empty, |g, e| {
                 let t = &mesh.tets[e];
                 let u = element_u(x, t);
-                let (qp, j) = self.geometry[e]
+                let (qp, j) = self
+                    .geometry
+                    .element(mesh, e, g)
                     .points
                     .iter()
                     .enumerate()
@@ -1021,32 +1068,51 @@ fn element_pattern(
     free: &[usize],
     held: &[usize],
     own: &[usize],
+    keep: bool,
 ) -> (SparseMatrix, Vec<Vec<u32>>) {
     let cliques: Vec<Vec<usize>> = held.iter().map(|&e| free_clique(&dofs[e], free)).collect();
     let matrix = SparseMatrix::from_cliques(n_free, &cliques);
     drop(cliques);
-    let block = |d: &[usize; LOCAL_DOFS]| {
-        let mut pos = vec![u32::MAX; LOCAL_DOFS * LOCAL_DOFS];
-        for (lc, &gc) in d.iter().enumerate() {
-            let c = free[gc];
-            if c == usize::MAX {
-                continue;
-            }
-            for (lr, &gr) in d.iter().enumerate() {
-                let r = free[gr];
-                if r != usize::MAX {
-                    pos[lc * LOCAL_DOFS + lr] = matrix.position(r, c).expect("in pattern") as u32;
-                }
-            }
-        }
-        pos
-    };
+    if !keep {
+        return (matrix, Vec::new());
+    }
     let mut positions = vec![Vec::new(); dofs.len()];
-    let blocks: Vec<Vec<u32>> = own.par_iter().map(|&e| block(&dofs[e])).collect();
+    let blocks: Vec<Vec<u32>> = own
+        .par_iter()
+        .map(|&e| {
+            let mut pos = vec![u32::MAX; LOCAL_DOFS * LOCAL_DOFS];
+            element_positions(&matrix, free, &dofs[e], &mut pos);
+            pos
+        })
+        .collect();
     for (&e, pos) in own.iter().zip(blocks) {
         positions[e] = pos;
     }
     (matrix, positions)
+}
+
+/// The positions in `matrix`'s values of the 34×34 block of the element
+/// with global unknowns `d`, column-major, into `pos` (u32::MAX where the
+/// row or the column is not free).
+fn element_positions(
+    matrix: &SparseMatrix,
+    free: &[usize],
+    d: &[usize; LOCAL_DOFS],
+    pos: &mut [u32],
+) {
+    pos.fill(u32::MAX);
+    for (lc, &gc) in d.iter().enumerate() {
+        let c = free[gc];
+        if c == usize::MAX {
+            continue;
+        }
+        for (lr, &gr) in d.iter().enumerate() {
+            let r = free[gr];
+            if r != usize::MAX {
+                pos[lc * LOCAL_DOFS + lr] = matrix.position(r, c).expect("in pattern") as u32;
+            }
+        }
+    }
 }
 
 /// Centroid of a tetrahedron's corners (m).
@@ -1098,7 +1164,11 @@ fn corner_centroid(mesh: &Mesh, t: &[usize; 10]) -> [f64; 3] {
 /// not depend on the thread count. (On the 29k cylinder's first 3 s the
 /// scatter was 0.22–0.24 s of a 5–6 s assembly on one thread; in two,
 /// 0.16–0.19 s instead of running alone while the other thread waits.)
-fn scatter(values: &mut [f64], positions: &[Vec<u32>], elements: &[usize], ke: &[LocalMatrix]) {
+fn scatter<'p>(
+    values: &mut [f64],
+    positions: impl Fn(usize) -> &'p [u32] + Sync,
+    ke: &[LocalMatrix],
+) {
     let part = values
         .len()
         .div_ceil(rayon::current_num_threads().max(1))
@@ -1109,11 +1179,11 @@ fn scatter(values: &mut [f64], positions: &[Vec<u32>], elements: &[usize], ke: &
         .for_each(|(j, slice)| {
             let lo = (j * part) as u32;
             let hi = lo + slice.len() as u32;
-            for (&e, k) in elements.iter().zip(ke) {
+            for (e, k) in ke.iter().enumerate() {
                 // `positions` and the column-major 34×34 block share one
                 // index, column · 34 + row; u32::MAX (not free) is never
                 // inside a part
-                for (&p, &v) in positions[e].iter().zip(k.as_slice()) {
+                for (&p, &v) in positions(e).iter().zip(k.as_slice()) {
                     if p >= lo && p < hi {
                         slice[(p - lo) as usize] += v;
                     }

@@ -772,7 +772,8 @@ fn mirror_upper(a: &SparseMatrix, values: &mut [f64]) {
             }
             let m = cursor[j];
             assert_eq!(
-                a.row_idx()[m], r,
+                a.row_idx()[m],
+                r,
                 "LDLᵀ needs a structurally symmetric pattern"
             );
             values[m] = values[k];
@@ -859,7 +860,9 @@ mod tests {
         let n = PATTERN_BLOCK + 300;
         let mut seed = 7u64;
         let mut next = |m: usize| {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (seed >> 33) as usize % m
         };
         let cliques: Vec<Vec<usize>> = (0..n / 3)
@@ -878,7 +881,11 @@ mod tests {
             }
         }
         let got: Vec<(usize, usize)> = (0..n)
-            .flat_map(|j| m.row_idx()[m.col_ptr()[j]..m.col_ptr()[j + 1]].iter().map(move |&i| (j, i)))
+            .flat_map(|j| {
+                m.row_idx()[m.col_ptr()[j]..m.col_ptr()[j + 1]]
+                    .iter()
+                    .map(move |&i| (j, i))
+            })
             .collect();
         assert_eq!(got, expected.into_iter().collect::<Vec<_>>());
         assert_eq!(m.values.len(), m.nnz());

@@ -698,7 +698,17 @@ impl LinearSolver for PetscKrylov {
             petsc!(KSPSetTolerances(o.ksp.0, eta, abstol, dtol, maxits))?;
         }
         let t0 = std::time::Instant::now();
-        petsc!(KSPSolve(o.ksp.0, o.b.0, o.x.0))?;
+        // Agreed: a rank whose KSPSolve returned an error code alone (a
+        // failed allocation) would leave the others waiting in the
+        // gathering of x below.
+        let solved = petsc!(KSPSolve(o.ksp.0, o.b.0, o.x.0));
+        let mut failed = [solved.is_err() as u8 as f64];
+        sum_over_ranks(&g, self.world.size, &mut failed)?;
+        if failed[0] > 0.0 {
+            return Err(solved.err().unwrap_or_else(|| {
+                Error::LinearSolve("PETSc's KSPSolve failed on another rank".into())
+            }));
+        }
         let mut reason = 0;
         petsc!(KSPGetConvergedReason(o.ksp.0, &mut reason))?;
         let mut its = 0;
