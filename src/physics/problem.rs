@@ -243,7 +243,7 @@ const CHUNK: usize = 512;
 /// cylinder (226,722 elements: 2.3 GB kept) fits its 11.3 GB factor within
 /// 16 GiB. Keeping them saves a fifth of an assembly (the 29k cylinder's
 /// whole run, two alternated pairs: 15.8–16.2 s kept, 20.0–21.2 s worked
-/// out, on a slow day), and the 300k cylinder (58,000 elements) keeps
+/// out, on a slow day), and the 300k cylinder (57,204 elements) keeps
 /// them; the results are the same either way, bit for bit (`MeshGeometry`,
 /// `tests/determinism_3d.rs`).
 const KEEP_ELEMENT_DATA_UP_TO: usize = 100_000;
