@@ -50,8 +50,8 @@ pub struct Controls {
     /// points whose p, J and u the history records
     pub probes: Vec<super::observe::Probe>,
     /// keep each element's quadrature geometry and matrix positions
-    /// (`None`: if the mesh has at most [`KEEP_ELEMENT_DATA_UP_TO`]
-    /// elements); the tests set it both ways to see the same results
+    /// (`None`: if they take at most [`KEEP_ELEMENT_DATA_BYTES`]); the
+    /// tests set it both ways to see the same results
     pub keep_element_data: Option<bool>,
 }
 
@@ -181,7 +181,7 @@ pub struct Problem3d {
     /// the 34 global unknowns of each element
     dofs: Vec<[usize; LOCAL_DOFS]>,
     /// value positions of each own element's 34×34 block (u32::MAX: not
-    /// free), if kept (see [`KEEP_ELEMENT_DATA_UP_TO`])
+    /// free), if kept (see [`KEEP_ELEMENT_DATA_BYTES`])
     positions: Vec<Vec<u32>>,
     /// an assembly chunk's positions, where they are not kept
     chunk_positions: Vec<u32>,
@@ -237,16 +237,17 @@ pub struct Problem3d {
 /// Elements assembled in parallel between two in-order scatters.
 const CHUNK: usize = 512;
 
-/// Meshes of up to this many elements keep each element's quadrature
-/// geometry and the positions of its matrix entries (10.2 KB an element);
-/// larger ones work them out again at each assembly, so that the 10⁶-unknown
-/// cylinder (226,722 elements: 2.3 GB kept) fits its 11.3 GB factor within
-/// 16 GiB. Keeping them saves a fifth of an assembly (the 29k cylinder's
-/// whole run, two alternated pairs: 15.8–16.2 s kept, 20.0–21.2 s worked
-/// out, on a slow day), and the 300k cylinder (57,204 elements) keeps
-/// them; the results are the same either way, bit for bit (`MeshGeometry`,
-/// `tests/determinism_3d.rs`).
-const KEEP_ELEMENT_DATA_UP_TO: usize = 100_000;
+/// Each element's quadrature geometry and the positions of its matrix
+/// entries are kept when they take at most this (bytes; 10.2 KB an element
+/// with the degree-5 rule, so up to 98,000 elements; 55 KB with the
+/// degree-7 check); otherwise they are worked out again at each assembly,
+/// so that the 10⁶-unknown cylinder (226,722 elements: 2.3 GB kept) fits
+/// its 11.3 GB factor within 16 GiB. Keeping them saves a fifth of the
+/// assembly's time (the 29k cylinder's 100 s run, two alternated pairs:
+/// assembly 15.8–16.2 s kept, 20.0–21.2 s worked out, on a slow day), and
+/// the 300k cylinder (57,204 elements) keeps them; the results are the same
+/// either way, bit for bit (`MeshGeometry`, `tests/determinism_3d.rs`).
+const KEEP_ELEMENT_DATA_BYTES: usize = 1_000_000_000;
 
 /// Largest accepted Newton correction, in units of the time integrator's
 /// error weights: the algebraic error stays a tenth of the local time error.
@@ -271,10 +272,11 @@ impl Problem3d {
             7 => crate::fe::quadrature::tet_collapsed(5),
             _ => crate::fe::quadrature::tet_degree5(),
         };
-        let keep = setup
-            .controls
-            .keep_element_data
-            .unwrap_or(mesh.tets.len() <= KEEP_ELEMENT_DATA_UP_TO);
+        let keep = setup.controls.keep_element_data.unwrap_or_else(|| {
+            let per_point = std::mem::size_of::<crate::fe::QuadPoint>();
+            let per_element = rule.1.len() * per_point + LOCAL_DOFS * LOCAL_DOFS * 4;
+            mesh.tets.len() * per_element <= KEEP_ELEMENT_DATA_BYTES
+        });
         let geometry = MeshGeometry::new(mesh, rule, keep).map_err(|e| Error::Mesh {
             path: "mesh".into(),
             message: format!(

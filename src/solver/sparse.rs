@@ -84,8 +84,8 @@ pub enum LinearKind {
 }
 
 /// A square CSC pattern with values. The pattern is faer's, held once
-/// (its column pointers and row indices are the two largest arrays of a
-/// run after the factor: 0.7 GB each at 10⁶ unknowns).
+/// (its row indices and the values are the largest arrays of a run after
+/// the factor: 0.7 GB each at 10⁶ unknowns).
 pub struct SparseMatrix {
     pub n: usize,
     pub values: Vec<f64>,
@@ -100,7 +100,7 @@ impl SparseMatrix {
     /// element): column `j` holds the unknowns of every clique that holds
     /// `j`. Two passes over the columns in parallel blocks, counting and
     /// then writing each column's sorted rows in place, with a marker per
-    /// block for the duplicates: no list per column, whose sum before
+    /// thread for the duplicates: no list per column, whose sum before
     /// deduplication (34² entries per element) took 2.1 GB at 10⁶
     /// unknowns and left the heap fragmented for the rest of the run.
     pub fn from_cliques(n: usize, cliques: &[Vec<usize>]) -> Self {
@@ -138,14 +138,16 @@ impl SparseMatrix {
             .step_by(PATTERN_BLOCK)
             .map(|a| a..(a + PATTERN_BLOCK).min(n))
             .collect();
+        // (one marker per thread: a column is visited once, so a mark left
+        // by another block's column never matches)
+        let marker = || vec![usize::MAX; n];
         let counts: Vec<Vec<usize>> = blocks
             .par_iter()
-            .map(|cols| {
-                let mut mark = vec![usize::MAX; n];
+            .map_init(marker, |mark, cols| {
                 cols.clone()
                     .map(|j| {
                         let mut count = 0;
-                        visit(j, &mut mark, &mut |_| count += 1);
+                        visit(j, mark, &mut |_| count += 1);
                         count
                     })
                     .collect()
@@ -166,19 +168,21 @@ impl SparseMatrix {
             pieces.push(piece);
             rest = tail;
         }
-        blocks.par_iter().zip(pieces).for_each(|(cols, piece)| {
-            let mut mark = vec![usize::MAX; n];
-            let base = col_ptr[cols.start];
-            for j in cols.clone() {
-                let rows = &mut piece[col_ptr[j] - base..col_ptr[j + 1] - base];
-                let mut at = 0;
-                visit(j, &mut mark, &mut |i| {
-                    rows[at] = i;
-                    at += 1;
-                });
-                rows.sort_unstable();
-            }
-        });
+        blocks
+            .par_iter()
+            .zip(pieces)
+            .for_each_init(marker, |mark, (cols, piece)| {
+                let base = col_ptr[cols.start];
+                for j in cols.clone() {
+                    let rows = &mut piece[col_ptr[j] - base..col_ptr[j + 1] - base];
+                    let mut at = 0;
+                    visit(j, mark, &mut |i| {
+                        rows[at] = i;
+                        at += 1;
+                    });
+                    rows.sort_unstable();
+                }
+            });
         let symbolic = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
         Self {
             n,

@@ -698,9 +698,10 @@ impl LinearSolver for PetscKrylov {
             petsc!(KSPSetTolerances(o.ksp.0, eta, abstol, dtol, maxits))?;
         }
         let t0 = std::time::Instant::now();
-        // Agreed: a rank whose KSPSolve returned an error code alone (a
-        // failed allocation) would leave the others waiting in the
-        // gathering of x below.
+        // Agreed: a rank whose KSPSolve returned an error code alone would
+        // leave the others waiting in the gathering of x below. (An error
+        // while the others wait inside KSPSolve's own collectives cannot be
+        // mended here: that run hangs, or PETSc aborts it.)
         let solved = petsc!(KSPSolve(o.ksp.0, o.b.0, o.x.0));
         let mut failed = [solved.is_err() as u8 as f64];
         sum_over_ranks(&g, self.world.size, &mut failed)?;
