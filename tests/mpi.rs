@@ -174,7 +174,9 @@ fn same_histories(one: &Path, two: &Path, times: &[f64]) {
 /// A Krylov solve that fails under mpirun falls back to LU on every rank
 /// at once, which needs the whole matrix on each: the tangent is then
 /// added up over the ranks instead of exchanged on the interface. The
-/// answer is the one-process run's.
+/// answer is the one-process run's. The two ranks work their elements'
+/// geometry and matrix positions out at each assembly (as meshes too big
+/// to keep them do), against the whole pattern after the fallback.
 #[test]
 fn a_failed_krylov_solve_under_mpirun_falls_back_to_lu() {
     let one = scratch_dir("mpi_fallback_one");
@@ -186,6 +188,7 @@ fn a_failed_krylov_solve_under_mpirun_falls_back_to_lu() {
     set.extend([
         "solver.linear=\"petsc\"",
         "solver.petsc_options=\"-ksp_max_it 1\"",
+        "solver.keep_element_data=false",
     ]);
     let (code, err) = mpirun(&args(two.to_str().unwrap(), &set));
     assert_eq!(code, Some(0), "two processes: {err}");
