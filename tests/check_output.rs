@@ -44,9 +44,20 @@ fn the_3d_case_by_name_and_unit() {
         "β law \"tek\" (Tek et al.)",
         "ramped to -99.92 kPa (γ = 0.2 kg: 1.962 N over π Rc² = 19.63 mm²) over 10 s",
         "warnings       none",
+        "element data   kept between assemblies (0.02 GB; solver.keep_element_data)",
     ] {
         assert!(out.contains(line), "{line:?} not in:\n{out}");
     }
+    let (code, out) = check(&[
+        "cases/paper/cylinder_confined.toml",
+        "--set",
+        "solver.keep_element_data=false",
+    ]);
+    assert_eq!(code, Some(0), "{out}");
+    assert!(
+        out.contains("worked out at each assembly (0.02 GB if kept"),
+        "{out}"
+    );
 }
 
 #[test]

@@ -187,6 +187,20 @@ pub fn describe_3d(loaded: &LoadedCase, s: &Setup3d) -> Lines {
             c.quadrature_degree
         ),
     ));
+    let (keep, bytes) = crate::physics::problem::element_data(c, s.mesh.tets.len());
+    l.push((
+        "element data",
+        format!(
+            "{} ({:.2} GB{}; solver.keep_element_data)",
+            if keep {
+                "kept between assemblies"
+            } else {
+                "worked out at each assembly"
+            },
+            bytes as f64 / 1e9,
+            if keep { "" } else { " if kept" }
+        ),
+    ));
     l.push(("fields at", seconds(&c.output_times)));
     l
 }

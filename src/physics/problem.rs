@@ -249,6 +249,30 @@ const CHUNK: usize = 512;
 /// either way, bit for bit (`MeshGeometry`, `tests/determinism_3d.rs`).
 const KEEP_ELEMENT_DATA_BYTES: usize = 1_000_000_000;
 
+/// The tetrahedron rule of `controls`: degree 5 by default; a degree-7
+/// collapsed rule checks it (tests/quadrature_3d.rs).
+fn quadrature_rule(controls: &Controls) -> crate::fe::geometry::Rule {
+    match controls.quadrature_degree {
+        7 => crate::fe::quadrature::tet_collapsed(5),
+        _ => crate::fe::quadrature::tet_degree5(),
+    }
+}
+
+/// Whether a run keeps its elements' quadrature geometry and matrix
+/// positions (`Controls::keep_element_data`, else by their size against
+/// [`KEEP_ELEMENT_DATA_BYTES`]), and the bytes they take if kept, for
+/// `elements` elements.
+pub fn element_data(controls: &Controls, elements: usize) -> (bool, usize) {
+    let points = quadrature_rule(controls).1.len();
+    let per_element = points * std::mem::size_of::<crate::fe::QuadPoint>()
+        + LOCAL_DOFS * LOCAL_DOFS * std::mem::size_of::<u32>();
+    let bytes = elements * per_element;
+    let keep = controls
+        .keep_element_data
+        .unwrap_or(bytes <= KEEP_ELEMENT_DATA_BYTES);
+    (keep, bytes)
+}
+
 /// Largest accepted Newton correction, in units of the time integrator's
 /// error weights: the algebraic error stays a tenth of the local time error.
 pub const NEWTON_CORRECTION: f64 = 0.1;
@@ -267,16 +291,8 @@ impl Problem3d {
     pub fn new(setup: Setup3d) -> Result<Self> {
         let mesh = &setup.mesh;
         let nn = mesh.nodes.len();
-        // Degree 5 by default; a degree-7 collapsed rule checks it (tests/quadrature_3d.rs).
-        let rule = match setup.controls.quadrature_degree {
-            7 => crate::fe::quadrature::tet_collapsed(5),
-            _ => crate::fe::quadrature::tet_degree5(),
-        };
-        let keep = setup.controls.keep_element_data.unwrap_or_else(|| {
-            let per_point = std::mem::size_of::<crate::fe::QuadPoint>();
-            let per_element = rule.1.len() * per_point + LOCAL_DOFS * LOCAL_DOFS * 4;
-            mesh.tets.len() * per_element <= KEEP_ELEMENT_DATA_BYTES
-        });
+        let rule = quadrature_rule(&setup.controls);
+        let (keep, _) = element_data(&setup.controls, mesh.tets.len());
         let geometry = MeshGeometry::new(mesh, rule, keep).map_err(|e| Error::Mesh {
             path: "mesh".into(),
             message: format!(
