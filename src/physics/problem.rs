@@ -1209,3 +1209,41 @@ fn scatter<'p>(
             }
         });
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn controls(quadrature_degree: usize, keep: Option<bool>) -> Controls {
+        Controls {
+            t_end: 1.0,
+            rtol: 1e-4,
+            atol: 0.0,
+            dt_initial: 1e-3,
+            dt_max: 0.1,
+            max_newton: 12,
+            newton: NewtonKind::Modified,
+            linear: LinearKind::Ldlt,
+            petsc_options: String::new(),
+            quadrature_degree,
+            output_times: Vec::new(),
+            output_groups: None,
+            probes: Vec::new(),
+            keep_element_data: keep,
+        }
+    }
+
+    #[test]
+    fn element_data_is_kept_below_a_gigabyte_unless_the_case_says() {
+        // 14 points of 400 bytes and 34² u32 positions: 10,224 bytes.
+        let c = controls(5, None);
+        assert_eq!(element_data(&c, 1), (true, 10_224));
+        // the 300k cylinder keeps them, the 10⁶ one does not
+        assert!(element_data(&c, 57_204).0);
+        assert_eq!(element_data(&c, 226_722), (false, 226_722 * 10_224));
+        // the degree-7 check's 125 points: 54,624 bytes an element
+        assert_eq!(element_data(&controls(7, None), 20_000), (false, 20_000 * 54_624));
+        assert!(element_data(&controls(5, Some(true)), 226_722).0);
+        assert!(!element_data(&controls(5, Some(false)), 1).0);
+    }
+}
