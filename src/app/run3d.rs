@@ -153,6 +153,15 @@ pub fn run(
         pb.n_free,
         pb.nonzeros
     ));
+    let (kept, bytes) =
+        crate::physics::problem::element_data(&pb.setup.controls, pb.setup.mesh.tets.len());
+    if !kept {
+        report.line(format!(
+            "the elements' quadrature geometry and matrix positions are worked out at each \
+             assembly (kept, they would take {:.2} GB; solver.keep_element_data = true keeps them)",
+            bytes as f64 / 1e9
+        ));
+    }
     if let Some(part) = &pb.partition {
         report.line(format!(
             "{} processes, elements split by {}: {} nodes shared between ranks \

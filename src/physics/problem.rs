@@ -1242,7 +1242,10 @@ mod tests {
         assert!(element_data(&c, 57_204).0);
         assert_eq!(element_data(&c, 226_722), (false, 226_722 * 10_224));
         // the degree-7 check's 125 points: 54,624 bytes an element
-        assert_eq!(element_data(&controls(7, None), 20_000), (false, 20_000 * 54_624));
+        assert_eq!(
+            element_data(&controls(7, None), 20_000),
+            (false, 20_000 * 54_624)
+        );
         assert!(element_data(&controls(5, Some(true)), 226_722).0);
         assert!(!element_data(&controls(5, Some(false)), 1).0);
     }
