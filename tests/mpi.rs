@@ -128,6 +128,16 @@ fn two_processes_give_the_answer_of_one() {
                 "{piece}: {n} of {cells}"
             );
             total += n;
+            // Each rank works out only its own elements' fields (the
+            // others' are NaN in its arrays): a piece holding any other
+            // element's would show NaN in a field's range.
+            for range in text.split("RangeMin=\"").skip(1) {
+                let value = range.split('"').next().unwrap();
+                assert!(
+                    value.parse::<f64>().is_ok_and(f64::is_finite),
+                    "{piece}: RangeMin {value}"
+                );
+            }
         }
         assert_eq!(total, cells);
         for field in ["displacement", "pressure", "cauchy_stress"] {

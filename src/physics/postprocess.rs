@@ -247,21 +247,35 @@ pub struct CellFields {
     pub mean_beta: Option<f64>,
 }
 
-/// The fields of every element at state `x`. Computed at every accepted
-/// step (⟨f⟩ and ⟨β⟩ enter the history), so the elements go in parallel;
-/// the volume sums are then added in element and point order, the same
-/// on every run.
-pub fn cell_fields(pb: &Problem3d, x: &[f64]) -> CellFields {
+/// The fields of the elements this process assembles (all of them in one
+/// process; its own in an MPI run, whose VTK piece holds just those: the
+/// others' entries are NaN) at state `x`, and the volume means over the
+/// whole mesh. Computed at every accepted step (⟨f⟩ and ⟨β⟩ enter the
+/// history), so the elements go in parallel; the volume sums are then
+/// added in element and point order, the same on every run (in an MPI
+/// run each rank's, then added up over the ranks).
+pub fn cell_fields(pb: &Problem3d, x: &[f64]) -> crate::error::Result<CellFields> {
     use rayon::prelude::*;
     let mesh = &pb.setup.mesh;
-    let mut out = CellFields::default();
+    let ne = mesh.tets.len();
+    let mut out = CellFields {
+        J: vec![f64::NAN; ne],
+        porosity: vec![f64::NAN; ne],
+        f: vec![f64::NAN; ne],
+        beta: vec![f64::NAN; ne],
+        k0: vec![f64::NAN; ne],
+        q: vec![f64::NAN; 3 * ne],
+        cauchy: vec![f64::NAN; 9 * ne],
+        psc_zz: vec![f64::NAN; ne],
+        ..CellFields::default()
+    };
     // Per element: the 18 cell means, then per point (dv·f, dv·β or
     // NaN for Darcy, dv) for the volume means, or nothing if a point failed.
-    let per_element: Vec<([f64; 18], Vec<[f64; 3]>)> = mesh
-        .tets
+    let per_element: Vec<([f64; 18], Vec<[f64; 3]>)> = pb
+        .own_elements
         .par_iter()
-        .enumerate()
-        .map_init(crate::fe::ElementGeometry::empty, |g, (e, t)| {
+        .map_init(crate::fe::ElementGeometry::empty, |g, &e| {
+            let t = &mesh.tets[e];
             let u: [Vector3<f64>; 10] = crate::fe::dofs::element_u(x, t);
             let p = crate::fe::dofs::element_p(x, pb.n_u, &pb.vertex_of, t);
             let g = pb.geometry.element(mesh, e, g);
@@ -307,7 +321,7 @@ pub fn cell_fields(pb: &Problem3d, x: &[f64]) -> CellFields {
         })
         .collect();
     let (mut vol, mut sf, mut sb, mut any_beta) = (0.0, 0.0, 0.0, false);
-    for (acc, sums) in &per_element {
+    for (&e, (acc, sums)) in pb.own_elements.iter().zip(&per_element) {
         for [f, b, dv] in sums {
             sf += f;
             if !b.is_nan() {
@@ -316,18 +330,23 @@ pub fn cell_fields(pb: &Problem3d, x: &[f64]) -> CellFields {
             }
             vol += dv;
         }
-        out.J.push(acc[0]);
-        out.porosity.push(acc[1]);
-        out.f.push(acc[2]);
-        out.beta.push(acc[3]);
-        out.k0.push(acc[4]);
-        out.q.extend_from_slice(&acc[5..8]);
-        out.psc_zz.push(acc[8]);
-        out.cauchy.extend_from_slice(&acc[9..18]);
+        out.J[e] = acc[0];
+        out.porosity[e] = acc[1];
+        out.f[e] = acc[2];
+        out.beta[e] = acc[3];
+        out.k0[e] = acc[4];
+        out.q[3 * e..3 * e + 3].copy_from_slice(&acc[5..8]);
+        out.psc_zz[e] = acc[8];
+        out.cauchy[9 * e..9 * e + 9].copy_from_slice(&acc[9..18]);
+    }
+    if pb.world.size > 1 {
+        let mut sums = [vol, sf, sb, any_beta as u8 as f64];
+        crate::parallel::sum(&mut sums)?;
+        (vol, sf, sb, any_beta) = (sums[0], sums[1], sums[2], sums[3] > 0.0);
     }
     out.mean_f = sf / vol;
     out.mean_beta = if any_beta { Some(sb / vol) } else { None };
-    out
+    Ok(out)
 }
 
 /// The state at one reference point: u (m), p (Pa), J, Psc_zZ (Pa).

@@ -204,7 +204,7 @@ impl StepObserver<Problem3d> for Recorder<'_, '_, '_> {
 
     fn accepted(&mut self, pb: &Problem3d, s: &Accepted, counts: &Counts) -> Result<(), Error> {
         self.count(counts);
-        let fields = cell_fields(pb, s.x);
+        let fields = cell_fields(pb, s.x)?;
         let mb = fields.mean_beta.unwrap_or(0.0);
         self.integral_f += 0.5 * s.h * (self.last_f + fields.mean_f);
         self.integral_beta += 0.5 * s.h * (self.last_beta + mb);
@@ -325,7 +325,12 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook, on_step: &mut StepHook) ->
     };
     let mut x = vec![0.0; pb.n];
     pb.apply_prescribed(&mut x, 0.0);
-    let f0 = cell_fields(pb, &x);
+    // (an MPI run's volume means are added up over the ranks: a failed
+    // message stops the run before its first step)
+    let (f0, mut failure) = match cell_fields(pb, &x) {
+        Ok(f) => (f, None),
+        Err(e) => (CellFields::default(), Some(e)),
+    };
     let mut rec = Recorder {
         probes: Probes::new(pb),
         observed: GroupObservables::new(pb),
@@ -351,8 +356,7 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook, on_step: &mut StepHook) ->
     let row = rec.row(pb, &f0, &start);
     rec.history.push(row);
     (rec.on_step)(rec.history.last(), &rec.stats);
-    let mut failure = None;
-    if start.output {
+    if failure.is_none() && start.output {
         if let Err(e) = (rec.hook)(pb, 0.0, &x, &f0) {
             failure = Some(e);
         }
