@@ -155,7 +155,8 @@ impl ElementGeometry {
 }
 
 /// The reference geometry of every element of a mesh at the quadrature
-/// points: kept, or worked out again at each use.
+/// points: kept for the elements a process assembles, or worked out again
+/// at each use.
 ///
 /// DESIGN: a kept element costs 400 bytes a point (5.6 KB with the degree-5
 /// rule's 14), 1.27 GB on the 10⁶-unknown cylinder, whose factor leaves no
@@ -165,48 +166,58 @@ impl ElementGeometry {
 /// not depend on the choice, bit for bit. Each element's volume is kept.
 pub struct MeshGeometry {
     rule: RuleTable,
+    /// the kept elements' geometry, and where each element's is in it
+    /// (`NOT_KEPT`: worked out at each use)
     kept: Vec<ElementGeometry>,
+    slot: Vec<u32>,
     volumes: Vec<f64>,
 }
 
+const NOT_KEPT: u32 = u32::MAX;
+
 impl MeshGeometry {
-    /// The geometry of `mesh`'s elements with `rule`, kept if `keep`.
-    /// `Err(e)` with the lowest element whose map is inverted at a point.
-    pub fn new(mesh: &Mesh, rule: Rule, keep: bool) -> Result<Self, usize> {
+    /// The geometry of `mesh`'s elements with `rule`, none kept yet (see
+    /// [`MeshGeometry::keep`]), and their volumes. `Err(e)` with the lowest
+    /// element whose map is inverted at a point.
+    pub fn new(mesh: &Mesh, rule: Rule) -> Result<Self, usize> {
         let rule = RuleTable::new(&rule);
-        let element = |e: usize, g: &mut ElementGeometry| g.refill(&element_nodes(mesh, e), &rule);
-        let (kept, volumes): (Vec<ElementGeometry>, Vec<f64>) = if keep {
-            let kept: Vec<Option<ElementGeometry>> = (0..mesh.tets.len())
-                .into_par_iter()
-                .map(|e| ElementGeometry::with_table(&element_nodes(mesh, e), &rule))
-                .collect();
-            if let Some(e) = kept.iter().position(Option::is_none) {
-                return Err(e);
-            }
-            let kept: Vec<ElementGeometry> = kept.into_iter().flatten().collect();
-            let volumes = kept.iter().map(ElementGeometry::volume).collect();
-            (kept, volumes)
-        } else {
-            let volumes: Vec<f64> = (0..mesh.tets.len())
-                .into_par_iter()
-                .map_init(ElementGeometry::empty, |g, e| {
-                    if element(e, g) {
-                        g.volume()
-                    } else {
-                        f64::NAN
-                    }
-                })
-                .collect();
-            if let Some(e) = volumes.iter().position(|v| v.is_nan()) {
-                return Err(e);
-            }
-            (Vec::new(), volumes)
-        };
+        let volumes: Vec<f64> = (0..mesh.tets.len())
+            .into_par_iter()
+            .map_init(ElementGeometry::empty, |g, e| {
+                if g.refill(&element_nodes(mesh, e), &rule) {
+                    g.volume()
+                } else {
+                    f64::NAN
+                }
+            })
+            .collect();
+        if let Some(e) = volumes.iter().position(|v| v.is_nan()) {
+            return Err(e);
+        }
         Ok(Self {
             rule,
-            kept,
+            kept: Vec::new(),
+            slot: vec![NOT_KEPT; mesh.tets.len()],
             volumes,
         })
+    }
+
+    /// Keep the geometry of `elements` (those a process assembles: all in
+    /// one process, its own in an MPI run), in place of any kept before.
+    pub fn keep(&mut self, mesh: &Mesh, elements: &[usize]) {
+        self.slot.fill(NOT_KEPT);
+        self.kept = elements
+            .par_iter()
+            .map(|&e| {
+                let mut g = ElementGeometry::empty();
+                let valid = g.refill(&element_nodes(mesh, e), &self.rule);
+                debug_assert!(valid, "every element was checked when built");
+                g
+            })
+            .collect();
+        for (k, &e) in elements.iter().enumerate() {
+            self.slot[e] = k as u32;
+        }
     }
 
     /// Quadrature points per element.
@@ -219,11 +230,6 @@ impl MeshGeometry {
         &self.volumes
     }
 
-    /// Whether every element's points are kept.
-    pub fn is_kept(&self) -> bool {
-        !self.kept.is_empty() || self.volumes.is_empty()
-    }
-
     /// Element `e` of `mesh` (the mesh this was built from): the kept one,
     /// or worked out into `scratch` (see [`ElementGeometry::empty`]).
     pub fn element<'a>(
@@ -232,7 +238,7 @@ impl MeshGeometry {
         e: usize,
         scratch: &'a mut ElementGeometry,
     ) -> &'a ElementGeometry {
-        if let Some(g) = self.kept.get(e) {
+        if let Some(g) = self.kept.get(self.slot[e] as usize) {
             return g;
         }
         let valid = scratch.refill(&element_nodes(mesh, e), &self.rule);

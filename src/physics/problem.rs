@@ -292,8 +292,7 @@ impl Problem3d {
         let mesh = &setup.mesh;
         let nn = mesh.nodes.len();
         let rule = quadrature_rule(&setup.controls);
-        let (keep, _) = element_data(&setup.controls, mesh.tets.len());
-        let geometry = MeshGeometry::new(mesh, rule, keep).map_err(|e| Error::Mesh {
+        let geometry = MeshGeometry::new(mesh, rule).map_err(|e| Error::Mesh {
             path: "mesh".into(),
             message: format!(
                 "element {} has an inverted curved geometry (negative Jacobian at a quadrature point)",
@@ -459,7 +458,12 @@ impl Problem3d {
                 })
                 .collect(),
         };
-        let keep = geometry.is_kept();
+        // Each rank keeps the data of the elements it assembles.
+        let mut geometry = geometry;
+        let (keep, _) = element_data(&setup.controls, mesh.tets.len());
+        if keep {
+            geometry.keep(mesh, &own_elements);
+        }
         let (matrix, positions) = element_pattern(n_free, &dofs, &free, &held, &own_elements, keep);
         let interface = partition
             .as_ref()
@@ -894,7 +898,7 @@ impl Problem3d {
                 &self.free,
                 &all,
                 &self.own_elements,
-                self.geometry.is_kept(),
+                element_data(&self.setup.controls, self.setup.mesh.tets.len()).0,
             );
             self.matrix = matrix;
             self.positions = positions;
