@@ -129,6 +129,7 @@ impl ElementGeometry {
     /// where the map is inverted at a point.
     pub fn refill(&mut self, x: &[Vector3<f64>], table: &RuleTable) -> bool {
         self.points.clear();
+        self.points.reserve(table.len());
         for r in &table.points {
             let Some((det, inv_t, grad_u)) = map_at(x, &r.d) else {
                 return false;
@@ -204,6 +205,9 @@ impl MeshGeometry {
 
     /// Keep the geometry of `elements` (those a process assembles: all in
     /// one process, its own in an MPI run), in place of any kept before.
+    /// (`new` worked them out once already, for the volumes and the check
+    /// of every element: a second pass at setup, against the hundreds of
+    /// assemblies of a run.)
     pub fn keep(&mut self, mesh: &Mesh, elements: &[usize]) {
         self.slot.fill(NOT_KEPT);
         self.kept = elements
