@@ -38,6 +38,11 @@ fn two_runs_write_identical_results() {
             std::fs::read(out.join("result_0000.vtu")).unwrap(),
         ));
         assert!(out.join("result.pvd").exists());
+        // the summary says which way the run went
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        assert_eq!(summary["element_data_kept"], k < 2, "{summary}");
     }
     assert!(
         outputs[0].0 == outputs[1].0,

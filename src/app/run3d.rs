@@ -308,6 +308,11 @@ pub fn run(
         "factor_nonzeros": pb.linear.stats().factor_nonzeros,
         "factor_precision": pb.linear.stats().precision,
         "peak_memory_mib": peak_memory,
+        "element_data_kept": crate::physics::problem::element_data(
+            &pb.setup.controls,
+            pb.setup.mesh.tets.len(),
+        )
+        .0,
         "linear_fallback": pb.linear_fallback,
         "processes": world.size,
         "partition": pb.partition.as_ref().map(|p| serde_json::json!({
