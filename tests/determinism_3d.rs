@@ -2,8 +2,8 @@
 //! thread and one on two, give identical files (the elements' sums are
 //! added in element order whatever the thread count). A third works each
 //! element's quadrature geometry and matrix positions out at every
-//! assembly instead of keeping them (what meshes of over 100,000 elements
-//! do) and must give the same files too.
+//! assembly instead of keeping them (what meshes do whose element data
+//! would exceed 1 GB) and must give the same files too.
 
 mod common;
 use common::scratch_dir;

@@ -483,7 +483,8 @@ pub struct SolverInput {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub quadrature_degree: Option<usize>,
     /// keep each element's quadrature geometry and matrix positions
-    /// between assemblies (default: on meshes of up to 100,000 elements)
+    /// between assemblies (default: where they take at most 1 GB, about
+    /// 97,800 elements with the degree-5 rule)
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub keep_element_data: Option<bool>,
 }

@@ -239,8 +239,8 @@ const CHUNK: usize = 512;
 
 /// Each element's quadrature geometry and the positions of its matrix
 /// entries are kept when they take at most this (bytes; 10.2 KB an element
-/// with the degree-5 rule, so up to 98,000 elements; 55 KB with the
-/// degree-7 check); otherwise they are worked out again at each assembly,
+/// with the degree-5 rule, so up to about 97,800 elements; 54.6 KB with
+/// the degree-7 check, about 18,300); otherwise they are worked out again at each assembly,
 /// so that the 10⁶-unknown cylinder (226,722 elements: 2.3 GB kept) fits
 /// its 11.3 GB factor within 16 GiB. Keeping them saves a fifth of the
 /// assembly's time (the 29k cylinder's 100 s run, two alternated pairs:
