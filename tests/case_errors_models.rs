@@ -36,12 +36,12 @@ fn keys_of_the_other_model_are_errors() {
     let mesh = |s: String| s + "\n[mesh]\nfile = \"nowhere.msh\"\n";
     expect(
         &error_of(PAPER_CASE, mesh, &[]),
-        "mesh",
+        "mesh.file",
         "is a 3D solver's key",
     );
     expect(
         &error_of(PAPER_CASE, same, &[("solver.max_newton", "0")]),
-        "solver",
+        "solver.max_newton",
         "is a 3D solver's key",
     );
     let boundary = |s: String| s + "\n[[boundary]]\ngroup = \"top\"\nkind = \"pressure\"\n";
@@ -58,7 +58,7 @@ fn keys_of_the_other_model_are_errors() {
     );
     expect(
         &error_of(CYLINDER_CASE, same, &[("discretisation.nodes", "81")]),
-        "discretisation",
+        "discretisation.nodes",
         "is a 1D column's key",
     );
     // A 3D case relabelled as 1D does not run with its mesh ignored.
@@ -68,7 +68,7 @@ fn keys_of_the_other_model_are_errors() {
             same,
             &[("model.kind", "confined-1d"), ("geometry.L", "2e-3")],
         ),
-        "mesh",
+        "mesh.file",
         "is a 3D solver's key",
     );
     // Both shipped cases are valid as they are.

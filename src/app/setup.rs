@@ -927,46 +927,41 @@ impl Case {
     /// Keys that only the other model reads are errors, so that a case
     /// never runs with part of it silently ignored.
     fn no_keys_of_the_other_model(&self, c: &Checker) -> Result<()> {
-        let (kind, present): (&str, [(&str, bool); 7]) = match self.model.kind {
+        // The key to name: a table's first key where the case set one (a
+        // `--set solver.keep_element_data=…` names that, not `solver`).
+        fn within<T: serde::Serialize>(table: &str, value: &Option<T>) -> Option<String> {
+            let value = value.as_ref()?;
+            let first = match toml::Value::try_from(value) {
+                Ok(toml::Value::Table(t)) => t.keys().next().cloned(),
+                _ => None,
+            };
+            Some(first.map_or(table.to_string(), |k| format!("{table}.{k}")))
+        }
+        let named = |key: &str, is_there: bool| is_there.then(|| key.to_string());
+        let (kind, other, found) = match self.model.kind {
             ModelKind::Confined1d => (
                 "confined-1d",
-                [
-                    ("mesh", self.mesh.is_some()),
-                    ("boundary", !self.boundary.is_empty()),
-                    ("curves", !self.curves.is_empty()),
-                    ("solver", self.solver.is_some()),
-                    ("region", !self.region.is_empty()),
-                    ("output.groups", self.output.groups.is_some()),
-                    ("output.probe", !self.output.probe.is_empty()),
-                ],
+                "3D solver's",
+                within("mesh", &self.mesh)
+                    .or_else(|| named("boundary", !self.boundary.is_empty()))
+                    .or_else(|| named("curves", !self.curves.is_empty()))
+                    .or_else(|| within("solver", &self.solver))
+                    .or_else(|| named("region", !self.region.is_empty()))
+                    .or_else(|| named("output.groups", self.output.groups.is_some()))
+                    .or_else(|| named("output.probe", !self.output.probe.is_empty())),
             ),
             ModelKind::ThreeD => (
                 "3d",
-                [
-                    ("discretisation", self.discretisation.is_some()),
-                    ("geometry.L", self.geometry.length.is_some()),
-                    ("", false),
-                    ("", false),
-                    ("", false),
-                    ("", false),
-                    ("", false),
-                ],
+                "1D column's",
+                within("discretisation", &self.discretisation)
+                    .or_else(|| named("geometry.L", self.geometry.length.is_some())),
             ),
         };
-        for (key, is_there) in present {
-            if is_there {
-                let other = if kind == "3d" {
-                    "1D column's"
-                } else {
-                    "3D solver's"
-                };
-                return c.fail(
-                    key,
-                    format!(
-                        "is a {other} key, and this case has model.kind = \"{kind}\": remove it"
-                    ),
-                );
-            }
+        if let Some(key) = found {
+            return c.fail(
+                &key,
+                format!("is a {other} key, and this case has model.kind = \"{kind}\": remove it"),
+            );
         }
         Ok(())
     }
