@@ -24,7 +24,25 @@
 //!   gets the whole solution back, so every rank takes the same steps
 //!   without further messages. It spreads the work (assembly and the
 //!   Krylov solve) and the matrix, not the rest of one rank's memory: a
-//!   distributed state is the next step (README).
+//!   distributed state is the next step (README). At 10⁶ unknowns the
+//!   copies cost some 0.1 GB a rank and the allreduce and gathering move
+//!   7.9 MB each per Newton iteration, beside assemblies of seconds, so
+//!   on one machine they are not what limits a run; across machines of
+//!   10⁶ unknowns each they would be.
+//! - The plan for it (not built): each rank numbers the nodes of its own
+//!   elements, its own first and then its ghosts (the nodes it shares
+//!   with lower ranks, whose rows those own); the residual is exchanged
+//!   as the tangent is, by the same lists of interface rows run for
+//!   vector entries, into the owners' rows, and the solution comes back
+//!   the other way, owner to ghost, in place of the allreduce and the
+//!   gathering; the stepper's and Newton's norms, all max-norms over own
+//!   rows, become one `max` each; the history's surface sums become
+//!   sums over own faces and rows, and a probe is evaluated by the rank
+//!   holding its element and broadcast; a platen's shared unknown is
+//!   owned by one rank and a ghost on the others. The mesh is still read
+//!   whole by every rank to cut it, and then dropped to the local part.
+//!   LU, which needs the whole system, would gather it to every rank on
+//!   fallback only.
 //! - Every decision that could differ between ranks is agreed on
 //!   collectively: an element failure anywhere fails the assembly on all
 //!   ranks (with that element's data), an interrupt on any rank stops all
