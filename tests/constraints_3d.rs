@@ -6,7 +6,7 @@ mod common;
 use common::scratch_dir;
 
 /// The shipped cylinder case with its `[[boundary]]` tables replaced.
-fn case_with(name: &str, boundaries: &str) -> std::path::PathBuf {
+fn case_with(name: &str, boundaries: &str) -> common::CaseFile {
     let text = std::fs::read_to_string("cases/paper/cylinder_confined.toml").unwrap();
     let head = &text[..text.find("[[boundary]]").unwrap()];
     let mesh = std::fs::canonicalize("meshes/cylinder_graded.msh").unwrap();

@@ -256,7 +256,8 @@ fn a_compaction_stops_every_rank() {
 /// and the error is printed once (rank 0's).
 #[test]
 fn a_folder_error_is_one_message_and_one_exit_code() {
-    let file = scratch_dir("mpi_folder_is_a_file").join("a_file");
+    let dir = scratch_dir("mpi_folder_is_a_file");
+    let file = dir.join("a_file");
     std::fs::write(&file, "not a folder").unwrap();
     let o = file.to_str().unwrap();
     // Measured before the exit code was agreed: 1 or 4 at random over ten runs.

@@ -8,7 +8,7 @@ use common::{case_head_3d, column, read_history, run_case_file, run_cli, scratch
 
 /// Confined compression of the coarse cylinder, Darcy, the top loaded by
 /// `top` (TOML of its boundary) over a 10 s ramp to 20 s.
-fn confined(name: &str, top: &str) -> std::path::PathBuf {
+fn confined(name: &str, top: &str) -> common::CaseFile {
     let text = case_head_3d("meshes/cylinder_coarse.msh", "darcy")
         + r#"
 [conductivity]

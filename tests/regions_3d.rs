@@ -8,7 +8,7 @@ mod common;
 use biphasic::material::HolmesMow;
 use common::scratch_dir;
 
-fn case(regions: &str) -> std::path::PathBuf {
+fn case(regions: &str) -> common::CaseFile {
     let text = common::case_head_3d("meshes/bilayer_column.msh", "darcy")
         + &format!(
             r#"

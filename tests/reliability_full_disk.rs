@@ -30,7 +30,7 @@ fn a_full_disk_is_reported_and_leaves_no_temporary_files() {
         .map(|s| s.success())
         .unwrap_or(false);
     assert!(ok, "could not mount a tmpfs on {}", dir.display());
-    let _mount = Mount(dir.clone());
+    let _mount = Mount(dir.to_path_buf());
     // Forty output times make profiles.csv ~1 MB: it cannot fit.
     let times = format!(
         "output.times=[{}]",

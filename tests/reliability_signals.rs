@@ -71,11 +71,7 @@ fn summary_of(out: &std::path::Path) -> serde_json::Value {
 }
 
 /// Start a run, let it take a few steps, and send it `signal`.
-fn signalled_run(
-    name: &str,
-    one_d: bool,
-    signal: libc::c_int,
-) -> (std::path::PathBuf, Option<i32>) {
+fn signalled_run(name: &str, one_d: bool, signal: libc::c_int) -> (common::Scratch, Option<i32>) {
     let out = scratch_dir(name);
     let mut child = start_run(&out, one_d);
     wait_for_rows(&out, 4);

@@ -9,7 +9,7 @@
 mod common;
 use common::scratch_dir;
 
-fn case(name: &str, hold: &str) -> std::path::PathBuf {
+fn case(name: &str, hold: &str) -> common::CaseFile {
     let text = common::case_head_3d("meshes/held_column.msh", "darcy")
         + &format!(
             r#"

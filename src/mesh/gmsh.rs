@@ -533,16 +533,19 @@ mod tests {
     /// Two tets sharing a face, in MSH 2.2, with a named top face.
     const V22: &str = "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$PhysicalNames\n2\n2 7 \"top\"\n3 9 \"volume\"\n$EndPhysicalNames\n$Nodes\n5\n10 0 0 0\n20 1 0 0\n30 0 1 0\n40 0 0 1\n50 1 1 1\n$EndNodes\n$Elements\n3\n1 4 2 9 1 10 20 30 40\n2 4 2 9 1 20 30 40 50\n3 2 2 7 3 20 30 50\n$EndElements\n";
 
-    fn write(name: &str, text: &str) -> std::path::PathBuf {
+    /// Read `text` as the mesh file `name` (written to the temp dir and
+    /// removed after reading, so runs of the suite leave nothing behind).
+    fn read_text(name: &str, text: &str) -> Result<Mesh> {
         let p = std::env::temp_dir().join(format!("biphasic-{}-{name}", std::process::id()));
         std::fs::write(&p, text).unwrap();
-        p
+        let mesh = read(&p);
+        let _ = std::fs::remove_file(&p);
+        mesh
     }
 
     #[test]
     fn reads_msh22_with_gappy_tags_and_upgrades() {
-        let p = write("two.msh", V22);
-        let m = read(&p).unwrap();
+        let m = read_text("two.msh", V22).unwrap();
         assert_eq!(m.tets.len(), 2);
         // 5 corners + 9 distinct edges.
         assert_eq!(m.nodes.len(), 14);
@@ -559,7 +562,7 @@ mod tests {
     #[test]
     fn rejects_other_volume_elements_by_name() {
         let text = V22.replace("2 4 2 9 1 20 30 40 50", "2 5 2 9 1 20 30 40 50 10 20 30 40");
-        let e = read(&write("hex.msh", &text)).unwrap_err().to_string();
+        let e = read_text("hex.msh", &text).unwrap_err().to_string();
         assert!(
             e.contains("element 2 is a 8-node hexahedron (gmsh type 5)"),
             "{e}"
@@ -569,7 +572,7 @@ mod tests {
     #[test]
     fn reports_inverted_elements_by_id() {
         let text = V22.replace("1 4 2 9 1 10 20 30 40", "1 4 2 9 1 20 10 30 40");
-        let e = read(&write("inv.msh", &text)).unwrap_err().to_string();
+        let e = read_text("inv.msh", &text).unwrap_err().to_string();
         assert!(e.contains("element 1") && e.contains("inverted"), "{e}");
     }
 

@@ -49,12 +49,71 @@ pub fn at(history: &[HistoryRow], t: f64) -> &HistoryRow {
         .unwrap_or_else(|| panic!("no row at t = {t}"))
 }
 
-/// A fresh, empty folder under the system temp dir.
-pub fn scratch_dir(name: &str) -> PathBuf {
+/// A fresh, empty folder under the system temp dir, removed when it goes
+/// out of scope in a test that passes. A failing test keeps it and names
+/// it on stderr: its files are what one looks at then. Before, every run
+/// of the suite left some 150 folders (up to 6.6 MB each) behind.
+pub struct Scratch(PathBuf);
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            eprintln!("kept {} (the test failed)", self.0.display());
+        } else {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+}
+
+impl std::ops::Deref for Scratch {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<Path> for Scratch {
+    fn as_ref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<std::ffi::OsStr> for Scratch {
+    fn as_ref(&self) -> &std::ffi::OsStr {
+        self.0.as_os_str()
+    }
+}
+
+pub fn scratch_dir(name: &str) -> Scratch {
     let d = std::env::temp_dir().join(format!("biphasic-test-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
-    d
+    Scratch(d)
+}
+
+/// A case file in its own scratch folder (removed with it, see [`Scratch`]).
+pub struct CaseFile {
+    _dir: Scratch,
+    path: PathBuf,
+}
+
+impl std::ops::Deref for CaseFile {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.path
+    }
+}
+
+impl AsRef<Path> for CaseFile {
+    fn as_ref(&self) -> &Path {
+        &self.path
+    }
+}
+
+impl AsRef<std::ffi::OsStr> for CaseFile {
+    fn as_ref(&self) -> &std::ffi::OsStr {
+        self.path.as_os_str()
+    }
 }
 
 /// Observed order from errors at successive halvings of the cell size.
@@ -223,10 +282,11 @@ pub fn run_coarse_cylinder(out: &Path, set: &[&str]) -> (Option<i32>, String, f6
 }
 
 /// Write `text` as `case.toml` in a fresh scratch folder `name`.
-pub fn write_case(name: &str, text: &str) -> PathBuf {
-    let path = scratch_dir(name).join("case.toml");
+pub fn write_case(name: &str, text: &str) -> CaseFile {
+    let dir = scratch_dir(name);
+    let path = dir.join("case.toml");
     std::fs::write(&path, text).unwrap();
-    path
+    CaseFile { _dir: dir, path }
 }
 
 /// The head of a 3D case on the committed mesh `mesh` (a path under
