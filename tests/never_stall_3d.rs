@@ -61,3 +61,48 @@ fn a_step_cap_below_the_smallest_step_is_refused() {
         assert!(seconds < 10.0, "validation, not a run: {seconds:.1} s");
     }
 }
+
+#[test]
+fn a_solid_that_loses_ellipticity_is_named_as_the_cause() {
+    // The user trial of 2026-12-20: the confined cylinder with ν = 0.47
+    // stopped at 7.3 s on "Newton did not converge", its residual at 1e-10
+    // and its corrections not shrinking. Holmes–Mow with ν above 1/3 loses
+    // strong ellipticity in compression (here below J = 0.934 in uniaxial
+    // strain; the run fails at J = 0.846): `check` and `run` warn before,
+    // and the failure names it.
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_biphasic"))
+        .args([
+            "check",
+            "cases/paper/cylinder_confined.toml",
+            "--set",
+            "solid.nu=0.47",
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{out}");
+    assert!(
+        out.contains("loses strong ellipticity in uniaxial compression below J = 0.934"),
+        "{out}"
+    );
+    let dir = scratch_dir("ellipticity-3d");
+    let (code, err, _) = common::run_coarse_cylinder(
+        &dir,
+        &["solid.nu=0.47", "time.t_end=10.0", "output.times=[10.0]"],
+    );
+    assert_eq!(code, Some(1), "{err}");
+    for needle in [
+        "there the solid has lost strong ellipticity",
+        "This is the material law, not the solver",
+    ] {
+        assert!(err.contains(needle), "no {needle:?} in: {err}");
+    }
+    // ν = 0.3 keeps it: no warning, and the same run completes.
+    let (code, err, _) = common::run_coarse_cylinder(
+        &dir,
+        &["solid.nu=0.3", "time.t_end=10.0", "output.times=[10.0]"],
+    );
+    assert_eq!(code, Some(0), "{err}");
+    assert!(!err.contains("ellipticity"), "{err}");
+}

@@ -479,7 +479,25 @@ pub fn warnings(m: &Mixture, size: f64, size_of: &str, mesh: bool) -> Vec<String
         ));
     }
     w.extend(material_warnings(m, ""));
+    if mesh {
+        w.extend(ellipticity_warning(m, ""));
+    }
     w
+}
+
+/// A 3D warning: the solid loses strong ellipticity in compression before
+/// it compacts (`HolmesMow::acoustic_minimum`). The 1D column is uniaxial
+/// strain, whose answer does not depend on ν, and is not affected.
+fn ellipticity_warning(m: &Mixture, prefix: &str) -> Option<String> {
+    let j = m.solid.uniaxial_ellipticity_limit(m.phi_sR)?;
+    Some(format!(
+        "{prefix}solid: with ν = {} the Holmes–Mow solid loses strong ellipticity in \
+         uniaxial compression below J = {j:.3} (its α1 = b(2μ − λ)/Hm is negative, \
+         as for any ν above 1/3): a 3D run that compresses it further has no unique \
+         solution there and stops without convergence. ν ≤ 1/3 keeps it elliptic; the \
+         1D column is not affected",
+        sig4(m.solid.poisson())
+    ))
 }
 
 /// [`warnings`] of one material; `prefix` names its region's keys.
@@ -524,9 +542,12 @@ pub fn case_warnings_3d(s: &Setup3d) -> Vec<String> {
     if !s.regions.is_empty() {
         // The first region's material is `s.mixture`, warned on above
         // without its region's name.
+        w.retain(|x| !x.starts_with("solid: with ν"));
         w.truncate(w.len() - material_warnings(&s.mixture, "").len());
         for (i, r) in s.regions.iter().enumerate() {
-            w.extend(material_warnings(&r.mixture, &format!("region[{i}].")));
+            let prefix = format!("region[{i}].");
+            w.extend(material_warnings(&r.mixture, &prefix));
+            w.extend(ellipticity_warning(&r.mixture, &prefix));
         }
     }
     w

@@ -4,7 +4,7 @@
 #![allow(non_snake_case)]
 
 use super::kinematics::Kinematics;
-use nalgebra::Matrix3;
+use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
 
 /// Holmes–Mow constants. Build with [`HolmesMow::from_hm_nu`] or
@@ -97,6 +97,94 @@ impl HolmesMow {
             alpha2: self.alpha2,
             b: self.b,
             C_inv: k.C_inv,
+        }
+    }
+
+    /// Poisson's ratio of the small-strain limit, `ν = λ/(2(λ + μ))`, from
+    /// `λ = α2 Hm/b` and `2μ = (α1 + α2) Hm/b`.
+    pub fn poisson(&self) -> f64 {
+        let lambda = self.alpha2 / self.b;
+        let two_mu = (self.alpha1 + self.alpha2) / self.b;
+        lambda / (2.0 * lambda + two_mu)
+    }
+
+    /// The smallest eigenvalue (Pa) of the acoustic tensor
+    /// `Q(n)_ik = A_iJkL n_J n_L`, `A = ∂P/∂F`, `P = F S`, over unit
+    /// directions `n` (reference configuration), with the `n` that gives
+    /// it; `None` for an inverted `F`.
+    ///
+    /// DESIGN: strong ellipticity (every such eigenvalue positive) is what
+    /// makes the quasi-static problem well posed. Where it fails the law
+    /// admits shear bands, and the discrete tangent turns singular: Newton's
+    /// residual reaches round-off while its corrections stop shrinking.
+    /// With `α1 = b(2μ − λ)/Hm` negative (ν above 1/3) Holmes–Mow loses it
+    /// in compression: in uniaxial strain below J = 0.24 at ν = 0.34, 0.71 at
+    /// 0.4, 0.88 at 0.45 and 0.98 at 0.49, for any b, and ν ≤ 1/3 keeps it
+    /// down to J = 0.05 (the user trial of 2026-12-20:
+    /// the confined cylinder stopped at ν ≥ 0.45 with no named cause).
+    /// `Q(n) m = (nᵀS n) m + F (ℂ : sym(Fᵀ m nᵀ)) n` (from dP = dF S + F dS,
+    /// dS = ℂ : sym(Fᵀ dF)), three contractions per direction; the
+    /// directions are 1,200 points spread over the half sphere (±n give
+    /// the same tensor): within 2e-4 Hm of the minimum over 40,000
+    /// directions, at 30 random F with ν from 0 to 0.49.
+    pub fn acoustic_minimum(&self, F: &Matrix3<f64>) -> Option<(f64, Vector3<f64>)> {
+        let k = Kinematics::new(*F)?;
+        let point = self.evaluate(&k);
+        const N: usize = 1200;
+        let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+        let mut best = (f64::INFINITY, Vector3::z());
+        for i in 0..N {
+            // Fibonacci points on the upper half sphere: z from 1 to 0.
+            let z = 1.0 - (i as f64 + 0.5) / N as f64;
+            let r = (1.0 - z * z).sqrt();
+            let phi = golden * i as f64;
+            let n = Vector3::new(r * phi.cos(), r * phi.sin(), z);
+            let sn = (n.transpose() * point.S * n)[0];
+            let mut q = Matrix3::zeros();
+            for c in 0..3 {
+                let m = Vector3::ith(c, 1.0);
+                let dfe = F.transpose() * m * n.transpose();
+                let e = (dfe + dfe.transpose()) * 0.5;
+                let col = m * sn + F * point.tangent_contract(&e) * n;
+                q.set_column(c, &col);
+            }
+            let q = (q + q.transpose()) * 0.5;
+            let lowest = q.symmetric_eigenvalues().min();
+            if lowest < best.0 {
+                best = (lowest, n);
+            }
+        }
+        Some(best)
+    }
+
+    /// The largest J below 1, down to `j_floor`, at which the law loses
+    /// strong ellipticity in uniaxial strain `F = diag(1, 1, J)` (see
+    /// [`Self::acoustic_minimum`]), to 1e-4; `None` if it keeps it.
+    pub fn uniaxial_ellipticity_limit(&self, j_floor: f64) -> Option<f64> {
+        let elliptic = |j: f64| {
+            let f = super::kinematics::uniaxial(j);
+            self.acoustic_minimum(&f).is_some_and(|(q, _)| q > 0.0)
+        };
+        let step = 0.01;
+        let mut above: f64 = 1.0;
+        loop {
+            let j = (above - step).max(j_floor);
+            if !elliptic(j) {
+                let mut below = j;
+                while above - below > 1e-4 {
+                    let mid = 0.5 * (above + below);
+                    if elliptic(mid) {
+                        above = mid;
+                    } else {
+                        below = mid;
+                    }
+                }
+                return Some(0.5 * (above + below));
+            }
+            if j <= j_floor {
+                return None;
+            }
+            above = j;
         }
     }
 
@@ -228,6 +316,60 @@ mod tests {
         let lin = Matrix3::identity() * (lambda * strain.trace()) + strain * (2.0 * mu);
         // The nonlinear remainder is O(eps²·Hm) ≈ 1e-7 Pa against ~0.3 Pa.
         assert!((S - lin).norm() < 1e-4 * lin.norm(), "{S} vs {lin}");
+    }
+
+    #[test]
+    fn acoustic_tensor_at_rest_is_lames() {
+        // Small strain: Q(n) = μ I + (λ + μ) n⊗n, whose smallest eigenvalue
+        // is μ for every n.
+        for nu in [0.0, 0.3, 0.45] {
+            let m = HolmesMow::from_hm_nu(0.407e6, nu, 1.105);
+            let mu = 0.407e6 * (1.0 - 2.0 * nu) / (2.0 * (1.0 - nu));
+            let (q, _) = m.acoustic_minimum(&Matrix3::identity()).unwrap();
+            // Closed forms of the same algebra: round-off of ~1e-16 Hm.
+            assert!((q - mu).abs() < 1e-9 * 0.407e6, "ν = {nu}: {q} vs μ = {mu}");
+            assert!((m.poisson() - nu).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn acoustic_tensor_is_the_derivative_of_p() {
+        // Q(n) from central differences of P = F S along m⊗n, against the
+        // closed form, at a sheared and compressed F, for the n it found.
+        let m = HolmesMow::from_hm_nu(0.407e6, 0.47, 1.105);
+        let F = sample_f();
+        let (q, n) = m.acoustic_minimum(&F).unwrap();
+        let p = |F: &Matrix3<f64>| F * m.evaluate(&Kinematics::new(*F).unwrap()).S;
+        let mut num = Matrix3::zeros();
+        for c in 0..3 {
+            let dir = Vector3::ith(c, 1.0) * n.transpose();
+            let d = fd::central_mat(|e| p(&(F + dir * e)), 1e-6);
+            num.set_column(c, &(d * n));
+        }
+        let lowest = ((num + num.transpose()) * 0.5)
+            .symmetric_eigenvalues()
+            .min();
+        // Truncation O(ε²) and round-off ~1e-16 Hm/ε: 1e-9 of Hm.
+        assert!((lowest - q).abs() < 1e-6 * 0.407e6, "{lowest} vs {q}");
+    }
+
+    #[test]
+    fn ellipticity_is_lost_in_compression_above_one_third() {
+        // ν ≤ 0.3 keeps it down to compaction-like strains; above 1/3 it is
+        // lost, at the J a dense scan of directions gives (numpy, 961
+        // directions, steps of 0.01 in J: 0.70 at ν = 0.4, 0.88 at 0.45,
+        // 0.97 at 0.49), the same for every b.
+        for b in [0.5, 1.105, 2.0] {
+            let at =
+                |nu: f64| HolmesMow::from_hm_nu(0.407e6, nu, b).uniaxial_ellipticity_limit(0.2);
+            assert_eq!(at(0.0), None);
+            assert_eq!(at(0.3), None);
+            for (nu, j) in [(0.4, 0.70), (0.45, 0.88), (0.49, 0.97)] {
+                let jc = at(nu).unwrap();
+                // The scan's step in J.
+                assert!((jc - j).abs() < 0.011, "ν = {nu}, b = {b}: J = {jc}");
+            }
+        }
     }
 
     #[test]

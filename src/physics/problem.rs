@@ -157,8 +157,12 @@ pub fn format_mm(at: &[f64; 3]) -> String {
 #[derive(Clone, Debug)]
 pub struct SmallestJ {
     pub element: u64,
+    /// the element's index in the mesh (`element` is its gmsh id)
+    pub index: usize,
     pub qp: usize,
     pub j: f64,
+    /// the deformation gradient there
+    pub f: nalgebra::Matrix3<f64>,
     /// centroid of the element's corners (reference configuration, m)
     pub at: [f64; 3],
 }
@@ -920,18 +924,29 @@ impl Problem3d {
             .map_init(ElementGeometry::empty, |g, e| {
                 let t = &mesh.tets[e];
                 let u = element_u(x, t);
-                let (qp, j) = self
+                let (qp, j, f) = self
                     .geometry
                     .element(mesh, e, g)
                     .points
                     .iter()
                     .enumerate()
-                    .map(|(q, g)| (q, deformation_gradient(&u, &g.grad_u).determinant()))
-                    .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
+                    .map(|(q, g)| {
+                        let f = deformation_gradient(&u, &g.grad_u);
+                        (q, f.determinant(), f)
+                    })
+                    .fold((0, f64::INFINITY, nalgebra::Matrix3::identity()), |a, b| {
+                        if b.1 < a.1 {
+                            b
+                        } else {
+                            a
+                        }
+                    });
                 SmallestJ {
                     element: mesh.tet_ids[e],
+                    index: e,
                     qp,
                     j,
+                    f,
                     at: corner_centroid(mesh, t),
                 }
             })

@@ -243,7 +243,38 @@ fn diagnose(pb: &Problem3d, x: &[f64], t: f64, why: String, step: usize, h: f64)
         step,
         dt: h,
         dt_min: min_step(pb.setup.controls.t_end),
-        reason: format!("{why}; smallest J = {:.5} in {location}", s.j),
+        reason: format!(
+            "{why}; smallest J = {:.5} in {location}{}",
+            s.j,
+            lost_ellipticity(pb.setup.mixture_of(s.index), &s.f)
+        ),
+    }
+}
+
+/// Why a state may have no unique solution: the solid lost strong
+/// ellipticity at the most compressed point (`HolmesMow::acoustic_minimum`).
+/// Newton then reaches round-off in its residual while its corrections
+/// stop shrinking (ν = 0.47 on the coarse cylinder: 25 iterations at
+/// 1e-10, at J = 0.85), which without this looked like a solver failure.
+fn lost_ellipticity(m: &crate::material::Mixture, f: &nalgebra::Matrix3<f64>) -> String {
+    match m.solid.acoustic_minimum(f) {
+        Some((q, _)) if q <= 0.0 => {
+            let limit = m
+                .solid
+                .uniaxial_ellipticity_limit(m.phi_sR)
+                .map_or(String::new(), |j| {
+                    format!(" (in uniaxial compression below J = {j:.3})")
+                });
+            format!(
+                "; there the solid has lost strong ellipticity (the acoustic tensor's smallest \
+                 eigenvalue is {:.3} Hm): with ν = {} the Holmes–Mow law admits shear bands in \
+                 compression{limit}, and the problem has no unique solution. This is the \
+                 material law, not the solver: ν ≤ 1/3 keeps it elliptic",
+                q / m.solid.hm(),
+                (m.solid.poisson() * 1e4).round() / 1e4
+            )
+        }
+        _ => String::new(),
     }
 }
 
