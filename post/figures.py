@@ -56,8 +56,13 @@ def mean_f_beta_vs_k0r(sweep: pathlib.Path, out: pathlib.Path, pdf=False):
 
 def outflow_vs_time(sweep: pathlib.Path, out: pathlib.Path, k0r: float | None = None, pdf=False):
     runs = results.sweep_runs(sweep)
-    ks = sorted({k for _, k in runs})
-    k0r = ks[-1] if k0r is None else min(ks, key=lambda k: abs(np.log(k / k0r)))
+    ks = sorted({k for _, k in runs if k is not None})
+    if not ks:
+        k0r = None  # the case's own depth profile
+    elif k0r is None:
+        k0r = ks[-1]
+    else:
+        k0r = min(ks, key=lambda k: abs(np.log(k / k0r)))
     fig, ax = plt.subplots(figsize=(6, 4))
     for (law, k), d in runs.items():
         if k != k0r:
@@ -65,7 +70,8 @@ def outflow_vs_time(sweep: pathlib.Path, out: pathlib.Path, k0r: float | None = 
         h = results.history(d)
         style = dict(color="k", lw=2.5) if law == "darcy" else dict(lw=1.2)
         ax.plot(h["t"], h["top_outflow"] * 1e6, label=law, **style)
-    ax.set(xlabel="t (s)", ylabel="Q_Z(L, t) (µm/s)", title=f"outflow at the top, k0R = {k0r:.0e} m⁴/(N·s)")
+    k_title = "its depth profile" if k0r is None else f"{k0r:.0e} m⁴/(N·s)"
+    ax.set(xlabel="t (s)", ylabel="Q_Z(L, t) (µm/s)", title=f"outflow at the top, k0R = {k_title}")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7, ncol=2)
     return results.save_figure(fig, out, "outflow_vs_time", pdf)

@@ -72,12 +72,13 @@ def summary(run_dir: pathlib.Path) -> dict:
     return json.loads((pathlib.Path(run_dir) / "summary.json").read_text())
 
 
-def sweep_runs(sweep_dir: pathlib.Path) -> dict[tuple[str, float], pathlib.Path]:
-    """The per-run folders of a sweep, keyed by (law, k0R)."""
+def sweep_runs(sweep_dir: pathlib.Path) -> dict[tuple[str, float | None], pathlib.Path]:
+    """The per-run folders of a sweep, keyed by (law, k0R); k0R is None for
+    a case whose k0R is a depth profile (folders `<law>_k0r-profile`)."""
     out = {}
     for d in sorted((pathlib.Path(sweep_dir) / "runs").iterdir()):
         law, _, k = d.name.rpartition("_k0r")
-        out[(law, float(k))] = d
+        out[(law, None if k == "-profile" else float(k))] = d
     return out
 
 

@@ -168,9 +168,13 @@ fn sweep_writes_table_and_runs() {
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(
         lines[0],
-        "beta_law,k0r,mean_beta,mean_f,top_outflow_peak,j_bottom_end,psc_bottom_end"
+        "beta_law,k0r,mean_beta,mean_f,top_outflow_peak,j_bottom_end,psc_bottom_end,status,t_reached"
     );
     assert_eq!(lines.len(), 7);
+    assert!(
+        lines[1..].iter().all(|l| l.ends_with(",completed,1e2")),
+        "every run completed at t_end = 100 s:\n{csv}"
+    );
     let darcy = lines.iter().find(|l| l.starts_with("darcy,1e-13")).unwrap();
     assert!(
         darcy.starts_with("darcy,1e-13,,1e0,"),
@@ -307,4 +311,44 @@ fn bench_3d_runs_one_flow_with_its_steps() {
     }
     let o = biphasic(&["bench-3d", "--flow", "stokes"]);
     assert_exit(&o, 2);
+}
+
+#[test]
+fn sweep_rows_say_how_each_run_ended_and_a_profile_is_named_so() {
+    // The user trial of 2026-12-20: a failed run's row read like a result,
+    // and a depth-profile case was labelled k0r = 1e-15 (its smallest
+    // value), as if homogeneous.
+    let out = scratch_dir("sweep-status");
+    let o = biphasic(&[
+        "sweep",
+        "cases/paper/confined_1d.toml",
+        "--beta",
+        "tek",
+        "--k0r",
+        "1e-13",
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "load.gamma=200.0",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    let row: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
+    assert_eq!(row[7], "failed", "{csv}");
+    // It compacts during the ramp (1.19 s in the trial).
+    assert!(row[8].parse::<f64>().unwrap() < 10.0, "{csv}");
+
+    let out = scratch_dir("sweep-profile");
+    let o = biphasic(&[
+        "sweep",
+        "cases/paper/confined_1d_depth.toml",
+        "--beta",
+        "tek",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.join("runs/tek_k0r-profile/history.csv").exists());
+    let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    assert!(csv.lines().nth(1).unwrap().starts_with("tek,,"), "{csv}");
 }

@@ -179,5 +179,12 @@ fn sigterm_ends_a_sweep_with_every_run_marked() {
             std::fs::read_to_string(out.join(format!("runs/{law}_k0r1e-13/summary.json"))).unwrap();
         assert!(s.contains("\"status\": \"interrupted\""), "{law}: {s}");
     }
-    assert!(out.join("sweep.csv").exists());
+    // The table says so too: its rows are figures at the time reached.
+    let table = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    assert_eq!(table.lines().count(), 3, "{table}");
+    for row in table.lines().skip(1) {
+        let cells: Vec<&str> = row.split(',').collect();
+        assert_eq!(cells[7], "interrupted", "{table}");
+        assert!(cells[8].parse::<f64>().unwrap() < 100.0, "{table}");
+    }
 }

@@ -42,7 +42,11 @@ def test_depth_figure(depth_dirs, tmp_path):
 
 def test_sweep_table_has_the_documented_columns(sweep_dir):
     s = results.read_csv(sweep_dir / "sweep.csv")
-    assert list(s) == ["beta_law", "k0r", "mean_beta", "mean_f", "top_outflow_peak", "j_bottom_end", "psc_bottom_end"]
+    assert list(s) == [
+        "beta_law", "k0r", "mean_beta", "mean_f", "top_outflow_peak", "j_bottom_end", "psc_bottom_end",
+        "status", "t_reached",
+    ]
+    assert np.all(s["status"] == "completed")
     darcy = s["beta_law"] == "darcy"
     assert np.all(s["mean_f"][darcy] == 1.0) and np.all(np.isnan(s["mean_beta"][darcy]))
 

@@ -103,14 +103,29 @@ pub fn sweep(
 /// One run of a sweep: its law, k0R, figures, and how it ended.
 pub struct SweepOutcome {
     law: String,
-    k0r: f64,
+    /// `None`: the case's own depth profile of k0R
+    k0r: Option<f64>,
     figures: Figures,
     /// `Err` when the run failed or its files could not be written
     result: Result<()>,
 }
 
-pub fn run_folder(out: &Path, law: &str, k: f64) -> PathBuf {
-    out.join("runs").join(format!("{law}_k0r{k:e}"))
+/// A run's folder: `<law>_k0r<value>`, or `<law>_k0r-profile` for a case
+/// whose k0R is a depth profile (before, it was named by the profile's
+/// smallest value, as if the run had been homogeneous at it).
+pub fn run_folder(out: &Path, law: &str, k: Option<f64>) -> PathBuf {
+    out.join("runs").join(format!("{law}_k0r{}", k0r_label(k)))
+}
+
+fn k0r_label(k: Option<f64>) -> String {
+    k.map_or("-profile".into(), |k| format!("{k:e}"))
+}
+
+/// The sweep's k0R of a run: the `--k0r` value, or the case's own when it
+/// is one value (`None` for a depth profile).
+fn k0r_of(k: Option<f64>, m: &crate::material::Mixture) -> Option<f64> {
+    let (lo, hi) = m.conductivity.k0R.range();
+    k.or((lo == hi).then_some(lo))
 }
 
 /// 1D runs in parallel, one per thread: each is milliseconds.
@@ -122,13 +137,12 @@ pub fn sweep_1d(
     report: &mut Reporter,
 ) -> Result<Vec<SweepOutcome>> {
     // Parse and validate every run before any of them starts.
-    let prepared: Vec<(String, f64, case::Case, Setup)> = runs
+    let prepared: Vec<(String, Option<f64>, case::Case, Setup)> = runs
         .iter()
         .map(|(law, k)| {
             let c = parse(law, *k)?;
             let s = c.setup(path)?;
-            let k0 = s.mixture.conductivity.k0R.range().0;
-            Ok((law.clone(), k.unwrap_or(k0), c, s))
+            Ok((law.clone(), k0r_of(*k, &s.mixture), c, s))
         })
         .collect::<Result<_>>()?;
     let _claim = crate::io::claim_output(out)?;
@@ -171,24 +185,30 @@ pub fn sweep_3d(
     report: &mut Reporter,
 ) -> Result<Vec<SweepOutcome>> {
     // Each run's setup is built here, once (its mesh read once).
-    let mut prepared: Vec<(String, f64, LoadedCase, Option<crate::physics::Setup3d>)> = runs
+    let mut prepared: Vec<(
+        String,
+        Option<f64>,
+        LoadedCase,
+        Option<crate::physics::Setup3d>,
+    )> = runs
         .iter()
         .map(|(law, k)| {
             let c = parse(law, *k)?;
             let s = c.setup_3d(path)?;
-            let k0 = s.mixture.conductivity.k0R.range().0;
+            let k0 = k0r_of(*k, &s.mixture);
             let loaded = LoadedCase {
                 path: path.to_path_buf(),
                 case: c,
             };
-            Ok((law.clone(), k.unwrap_or(k0), loaded, Some(s)))
+            Ok((law.clone(), k0, loaded, Some(s)))
         })
         .collect::<Result<_>>()?;
     let _claim = crate::io::claim_output(out)?;
     let mut outcomes = Vec::new();
     let count = prepared.len();
     for (i, (law, k, loaded, setup)) in prepared.iter_mut().enumerate() {
-        report.line(format!("run {}/{}: {law}, k0R = {k:e}", i + 1, count));
+        let label = k.map_or("its depth profile".into(), |k| format!("{k:e}"));
+        report.line(format!("run {}/{}: {law}, k0R = {label}", i + 1, count));
         // Each run keeps its own log; the sweep's shows one line per run.
         let mut quiet = Reporter::new(Verbosity::Quiet);
         let dir = run_folder(out, law, *k);
@@ -219,29 +239,33 @@ pub fn sweep_3d(
 /// sweep.csv, the table on screen and the sweep's log; the first failure
 /// is the sweep's error.
 pub fn write_sweep(out: &Path, outcomes: Vec<SweepOutcome>, report: &mut Reporter) -> Result<()> {
+    // `status` and `t_reached` say which rows are results: a failed or
+    // interrupted run's figures are those of the time it reached (the
+    // user trial of 2026-12-20 read a run stopped at 18 s as finished).
     let mut csv = String::from(
-        "beta_law,k0r,mean_beta,mean_f,top_outflow_peak,j_bottom_end,psc_bottom_end\n",
+        "beta_law,k0r,mean_beta,mean_f,top_outflow_peak,j_bottom_end,psc_bottom_end,status,t_reached\n",
     );
     report.line(format!(
-        "{:<16} {:>9} {:>12} {:>8} {:>12} {:>8} {:>12} {:>7}",
+        "{:<16} {:>9} {:>12} {:>8} {:>12} {:>8} {:>12} {:>11}",
         "beta_law", "k0r", "mean_beta", "mean_f", "outflow_peak", "J(0,T)", "Psc(0,T)", "status"
     ));
     let mut first_error = None;
     let count = outcomes.len();
     for o in outcomes {
         let f = &o.figures;
-        let (law, k) = (&o.law, o.k0r);
+        let law = &o.law;
+        let k = o.k0r.map_or(String::new(), |k| format!("{k:e}"));
         let mb = f.mean_beta.map_or(String::new(), |b| format!("{b:e}"));
+        let status = crate::io::history::status_of(o.result.as_ref().err());
         let _ = writeln!(
             csv,
-            "{law},{k:e},{mb},{:e},{:e},{:e},{:e}",
-            f.mean_f, f.top_outflow_peak, f.j_bottom_end, f.psc_bottom_end
+            "{law},{k},{mb},{:e},{:e},{:e},{:e},{status},{:e}",
+            f.mean_f, f.top_outflow_peak, f.j_bottom_end, f.psc_bottom_end, f.t_reached
         );
-        let status = if o.result.is_err() { "FAILED" } else { "ok" };
         report.line(format!(
-            "{:<16} {:>9.2e} {:>12} {:>8.4} {:>12.4e} {:>8.4} {:>12.4e} {:>7}",
+            "{:<16} {:>9} {:>12} {:>8.4} {:>12.4e} {:>8.4} {:>12.4e} {:>11}",
             law,
-            k,
+            o.k0r.map_or("profile".into(), |k| format!("{k:.2e}")),
             f.mean_beta.map_or("-".into(), |b| format!("{b:.4e}")),
             f.mean_f,
             f.top_outflow_peak,

@@ -188,6 +188,8 @@ pub struct Figures {
     pub j_bottom_end: f64,
     pub psc_bottom_end: f64,
     pub p_bottom_end: f64,
+    /// the time of the last row (t_end unless the run stopped early)
+    pub t_reached: f64,
 }
 
 impl Figures {
@@ -221,6 +223,7 @@ impl Figures {
             j_bottom_end: end(|r| r.j_bottom),
             psc_bottom_end: end(|r| r.psc_bottom),
             p_bottom_end: end(|r| r.p_bottom),
+            t_reached: end(|r| r.t),
         }
     }
 }
