@@ -382,16 +382,24 @@ pub fn run(
     if let Some(e) = &run.failure {
         report.line(format!("  FAILED: {e}"));
     }
+    // Only what is on disk: a run that stopped (or ended) before its
+    // first output time has no result.pvd, and the line said it had.
+    let fields = match (entries.len(), world.size) {
+        (0, _) => String::new(),
+        (1, 1) => format!("result.pvd, {}, ", entries[0].1),
+        (n, 1) => format!("result.pvd, {n} files result_*.vtu, "),
+        (n, size) => format!(
+            "result.pvd, {n} files result_*.pvtu with their pieces result_*_p0..{}.vtu, ",
+            size - 1
+        ),
+    };
     report.line(format!(
-        "  wrote {}/{{result.pvd, {}, history.csv, summary.json, run.log}}",
+        "  wrote {}/{{{fields}history.csv, summary.json, run.log}}{}",
         out.display(),
-        if world.size == 1 {
-            "result_*.vtu".to_string()
+        if entries.is_empty() {
+            " (no output time was reached: no VTK files)"
         } else {
-            format!(
-                "result_*.pvtu with their pieces result_*_p0..{}.vtu",
-                world.size - 1
-            )
+            ""
         }
     ));
     report.write_log(out)?;
