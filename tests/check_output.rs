@@ -100,5 +100,34 @@ fn unit_mistakes_are_warned_with_the_fix() {
         out.contains("solid.Hm: 407 mPa is outside 1 kPa…1 GPa"),
         "{out}"
     );
-    assert_eq!(out.matches("warning ").count(), 3, "{out}");
+    // Hm = 0.407 Pa cannot carry the load either: the fourth warning.
+    assert!(
+        out.contains("load: the drained column cannot carry the traction at t_end"),
+        "{out}"
+    );
+    assert_eq!(out.matches("warning ").count(), 4, "{out}");
+}
+
+#[test]
+fn a_load_the_drained_column_cannot_carry_is_warned() {
+    // The user trial of 2026-12-20: γ = 200 kg (-99.9 MPa) said "warnings
+    // none", and the run stopped on a compaction at 1.19 s. The drained
+    // column carries at most Psc(φsR) = -11.85 MPa ([45], b = 1.105).
+    let (code, out) = check(&["cases/paper/confined_1d.toml", "--set", "load.gamma=200.0"]);
+    assert_eq!(code, Some(0), "{out}");
+    assert!(
+        out.contains("cannot carry the traction at t_end (-99.92 MPa)")
+            && out.contains("The most a drained column carries is -11.85 MPa"),
+        "{out}"
+    );
+    // The shipped load (0.2 kg) is carried: no such warning.
+    let (_, out) = check(&["cases/paper/confined_1d.toml"]);
+    assert!(!out.contains("cannot carry"), "{out}");
+    // φsR is printed with all its digits (0.99999 was shown as 1).
+    let (_, out) = check(&[
+        "cases/paper/confined_1d.toml",
+        "--set",
+        "mixture.phi_sR=0.99999",
+    ]);
+    assert!(out.contains("φsR = 0.99999"), "{out}");
 }

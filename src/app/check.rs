@@ -284,7 +284,9 @@ fn material(case: &Case, m: &Mixture) -> Lines {
         ),
         (
             "mixture",
-            format!("φsR = {} (solid volume fraction)", sig4(m.phi_sR)),
+            // All its digits: 0.99999 printed as 1 looked like an invalid
+            // value (φsR < 1), and near 1 each digit matters (J > φsR).
+            format!("φsR = {} (solid volume fraction)", m.phi_sR),
         ),
         ("conductivity", format!("{k0}, {law}; {k1}")),
         ("flow", flow),
@@ -528,7 +530,26 @@ fn material_warnings(m: &Mixture, prefix: &str) -> Vec<String> {
 
 /// The warnings of a case, for `check` and at the start of `run`.
 pub fn case_warnings_1d(s: &Setup) -> Vec<String> {
-    warnings(&s.mixture, s.length, "geometry.L", false)
+    let mut w = warnings(&s.mixture, s.length, "geometry.L", false);
+    // A traction the drained column cannot carry: `check` said "valid,
+    // warnings none" and left its steady-state line out, and the run then
+    // stopped on a compaction (γ = 200 kg at 1.19 s, the user trial of
+    // 2026-12-20).
+    if let TopLoad::Traction(t) = &s.load {
+        let target = t.traction(s.t_end);
+        let phi = s.mixture.phi_sR;
+        if target < 0.0 && s.mixture.solid.uniaxial_stress(phi).0 >= target {
+            w.push(format!(
+                "load: the drained column cannot carry the traction at t_end ({}): \
+                 it would need J below φsR = {phi} (the solid compacts), and the run \
+                 will stop with a compaction. The most a drained column carries is {} \
+                 (at J = φsR)",
+                si(target, "Pa"),
+                si(s.mixture.solid.uniaxial_stress(phi).0, "Pa")
+            ));
+        }
+    }
+    w
 }
 
 pub fn case_warnings_3d(s: &Setup3d) -> Vec<String> {
