@@ -131,3 +131,37 @@ fn a_load_the_drained_column_cannot_carry_is_warned() {
     ]);
     assert!(out.contains("φsR = 0.99999"), "{out}");
 }
+
+#[test]
+fn a_steep_law_is_warned_and_its_failure_is_no_compaction() {
+    // b = 500: the drained modulus grows 739,186× from J = 1 to 0.9 ([45]).
+    // The user trial's run stopped at t = 0 on "compaction … J = -157.76",
+    // a Newton iterate, with "reduce the load" as the advice.
+    let (code, out) = check(&["cases/paper/confined_1d.toml", "--set", "solid.b=500"]);
+    assert_eq!(code, Some(0), "{out}");
+    assert!(
+        out.contains("solid.b: 500 makes the drained modulus grow 739186× between J = 1 and 0.9"),
+        "{out}"
+    );
+    let dir = std::env::temp_dir().join(format!("biphasic-test-{}-steep", std::process::id()));
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_biphasic"))
+        .args([
+            "run",
+            "cases/paper/confined_1d.toml",
+            "-q",
+            "--set",
+            "solid.b=500",
+            "--out",
+        ])
+        .arg(&dir)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("Newton's iterates inverted the column") && !err.contains("compaction at"),
+        "{err}"
+    );
+}

@@ -517,6 +517,18 @@ fn material_warnings(m: &Mixture, prefix: &str) -> Vec<String> {
              ~1e-15…1e-13). A value in mm⁴/(N·s) is 1e12 times the value in m⁴/(N·s)"
         ));
     }
+    // How steep the law is: the drained modulus dPsc/dJ at J = 0.9 over
+    // its value Hm at rest ([45]); 1.19 at the paper's b = 1.105, 7,256 at
+    // b = 300, where the user trial's runs stopped at t = 0 with no warning.
+    let steep = m.solid.uniaxial_stress(0.9).1 / m.solid.hm();
+    if steep > 100.0 {
+        w.push(format!(
+            "{prefix}solid.b: {} makes the drained modulus grow {}× between J = 1 and 0.9 \
+             (cartilage: b ~ 0.1…3, at most 1.3×): a step may not converge",
+            sig4(m.solid.b),
+            sig4(steep)
+        ));
+    }
     let hm = m.solid.hm();
     if !(1e3..=1e9).contains(&hm) {
         w.push(format!(

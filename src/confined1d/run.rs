@@ -73,6 +73,20 @@ pub struct Run {
 
 fn to_error(t: f64, step: usize, h: f64, h_min: f64, failure: StepFailure) -> Error {
     match failure {
+        // J ≤ 0 is no state a solid can be in, compacted or not: Newton's
+        // iterates left the physical range at every step size tried (b =
+        // 500 gave "compaction … J = -157.755093 … reduce the load").
+        StepFailure::Compaction { location, j, .. } if j <= 0.0 => Error::NoConvergence {
+            t,
+            step,
+            dt: h,
+            dt_min: h_min,
+            reason: format!(
+                "Newton's iterates inverted the column (J = {j:.6} at {location}) at every \
+                 step size tried: not a physical compaction but a step the solver could not \
+                 follow; check the material parameters (check warns of a steep law)"
+            ),
+        },
         StepFailure::Compaction {
             location,
             j,
