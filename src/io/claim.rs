@@ -1,9 +1,14 @@
 //! A run owns its output folder while it writes there.
 //!
-//! DESIGN: a lock file `.biphasic.lock` holding the writer's PID is created
-//! with `create_new`, so two runs cannot both take it; a second run into a
-//! busy folder stops with exit 4. A lock left by a process that no longer
-//! exists (killed) is taken over. Then the files an earlier run wrote there
+//! DESIGN: a lock file `.biphasic.lock` holding the writer's PID and its
+//! start time is created with `create_new`, so two runs cannot both take
+//! it; a second run into a busy folder stops with exit 4. A lock left by a
+//! process that no longer exists (killed) is taken over, and so is one whose
+//! PID now belongs to a process started at another time: PIDs are reused
+//! (soon, in a container), and a crashed run's folder stayed "busy" for
+//! whatever process got its PID (the user trial of 2026-12-20). A lock with
+//! a PID alone (written by hand, or by an older biphasic) is busy while that
+//! PID lives. Then the files an earlier run wrote there
 //! (and only those: the names biphasic writes) are removed, so a rerun with
 //! fewer output times or another law cannot leave stale results beside the
 //! new ones. The lock goes when the claim is dropped.
@@ -48,6 +53,29 @@ fn alive(pid: i64) -> bool {
     r == 0 || std::io::Error::last_os_error().raw_os_error() == Some(libc::EPERM)
 }
 
+/// A process's start time (clock ticks after boot, `/proc/<pid>/stat`'s
+/// 22nd field), if the system has /proc.
+fn start_time(pid: i64) -> Option<u64> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // The 2nd field, the command, is in parentheses and may hold spaces.
+    let after = &stat[stat.rfind(')')? + 1..];
+    after.split_whitespace().nth(19)?.parse().ok()
+}
+
+/// Whether the lock's content `text` ("pid" or "pid start") names a live
+/// process: the same PID with the same start time, when both are known.
+fn held(text: &str) -> (bool, i64) {
+    let mut fields = text.split_whitespace();
+    let pid: i64 = fields.next().and_then(|p| p.parse().ok()).unwrap_or(0);
+    let start: Option<u64> = fields.next().and_then(|s| s.parse().ok());
+    let live = alive(pid)
+        && match (start, start_time(pid)) {
+            (Some(written), Some(now)) => written == now,
+            _ => true,
+        };
+    (live, pid)
+}
+
 /// Whether `name` is a file a biphasic run writes into its folder.
 fn ours(name: &str) -> bool {
     matches!(
@@ -70,18 +98,19 @@ pub fn claim_output(out: &Path) -> Result<OutputClaim> {
         {
             Ok(mut f) => {
                 use std::io::Write;
-                f.write_all(me.to_string().as_bytes())
+                let text = match start_time(me as i64) {
+                    Some(start) => format!("{me} {start}"),
+                    None => me.to_string(),
+                };
+                f.write_all(text.as_bytes())
                     .map_err(|e| Error::io(&lock, e))?;
                 let claim = OutputClaim { lock };
                 clear_earlier_run(out)?;
                 return Ok(claim);
             }
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                let pid: i64 = std::fs::read_to_string(&lock)
-                    .ok()
-                    .and_then(|s| s.trim().parse().ok())
-                    .unwrap_or(0);
-                if alive(pid) {
+                let (live, pid) = held(&std::fs::read_to_string(&lock).unwrap_or_default());
+                if live {
                     return Err(busy(out, pid));
                 }
                 // Stale: its writer is gone. Remove it and try once more
@@ -130,5 +159,17 @@ mod tests {
     fn own_pid_is_alive_and_nonsense_is_not() {
         assert!(alive(std::process::id() as i64));
         assert!(!alive(0) && !alive(-5) && !alive(1 << 40));
+    }
+
+    #[test]
+    fn a_reused_pid_does_not_hold_the_lock() {
+        let me = std::process::id() as i64;
+        let start = start_time(me).expect("Linux has /proc");
+        assert_eq!(held(&format!("{me} {start}")), (true, me));
+        // The same PID started at another time: another process.
+        assert_eq!(held(&format!("{me} {}", start + 1)), (false, me));
+        // A PID alone is held while it lives (hand-written, older locks).
+        assert_eq!(held(&me.to_string()), (true, me));
+        assert!(!held("").0 && !held("nonsense").0);
     }
 }
