@@ -206,6 +206,46 @@ fn dotted_override_into_a_value_is_refused() {
 }
 
 #[test]
+fn array_entries_are_set_by_index() {
+    // `[[boundary]]` keys could not be set at all (the user trial of
+    // 2026-12-20): `boundary[2].value` was an unknown field, and
+    // `boundary.2.value` "a value, not a table".
+    const UNCONFINED: &str = include_str!("../cases/protocols/unconfined_relaxation.toml");
+    let path = Path::new("cases/u.toml");
+    let set = |k: &str, v: &str| parse_case(UNCONFINED, path, &[(k.to_string(), v.to_string())]);
+    for key in ["boundary[2].value", "boundary.2.value"] {
+        let case = set(key, "1000.0").unwrap();
+        let text = toml::to_string(&case).unwrap();
+        assert!(text.contains("value = 1000.0"), "{key}: {text}");
+    }
+    for (key, words) in [
+        (
+            "boundary[9].value",
+            "the case has 5 [[boundary]] entries, numbered from 0 (boundary[0]…boundary[4])",
+        ),
+        (
+            "boundary[1]",
+            "is an entry of an array: set one of its keys",
+        ),
+        (
+            "boundary.value",
+            "is an array of tables: name an entry by its index, e.g. boundary[0].value",
+        ),
+        (
+            "boundary[x].value",
+            "the index in [...] is not a whole number",
+        ),
+        ("solid[0].Hm", "solid: is not an array"),
+    ] {
+        let msg = set(key, "1.0").unwrap_err().to_string();
+        assert!(
+            msg.starts_with("cases/u.toml: ") && msg.contains(words),
+            "{key}: {msg}"
+        );
+    }
+}
+
+#[test]
 fn table_loads_and_curves() {
     let with_load = |load: &str| {
         let text = PAPER.replace(

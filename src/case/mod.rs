@@ -49,7 +49,10 @@ pub fn parse_override_value(text: &str) -> toml::Value {
     }
 }
 
-/// Set a dotted key in a TOML table, creating intermediate tables.
+/// Set a dotted key in a TOML table, creating intermediate tables. An
+/// entry of an array of tables is named by its index from 0, as error
+/// messages name it: `boundary[2].value` (or `boundary.2.value`). Without
+/// that, `[[boundary]]` and `[[region]]` keys could not be set at all.
 fn set_dotted(root: &mut toml::Table, key: &str, value: toml::Value, path: &Path) -> Result<()> {
     let parts: Vec<&str> = key.split('.').collect();
     if parts.iter().any(|p| p.is_empty()) {
@@ -59,24 +62,120 @@ fn set_dotted(root: &mut toml::Table, key: &str, value: toml::Value, path: &Path
             "--set needs a dotted key such as solid.Hm",
         ));
     }
-    let mut table = root;
-    for (i, part) in parts[..parts.len() - 1].iter().enumerate() {
-        let entry = table
-            .entry(part.to_string())
-            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-        table = match entry {
-            toml::Value::Table(t) => t,
-            _ => {
-                return Err(case_error(
+    // `name[i]` is `name` then `i`.
+    let mut steps: Vec<(String, Option<usize>)> = Vec::new();
+    for part in &parts {
+        match part.split_once('[') {
+            Some((name, rest)) if rest.ends_with(']') => {
+                let index = rest[..rest.len() - 1].parse().map_err(|_| {
+                    case_error(
+                        path,
+                        key,
+                        format!("{part}: the index in [...] is not a whole number"),
+                    )
+                })?;
+                if !name.is_empty() {
+                    steps.push((name.to_string(), None));
+                }
+                steps.push((String::new(), Some(index)));
+            }
+            _ => match (part.parse::<usize>(), steps.is_empty()) {
+                (Ok(i), false) => steps.push((String::new(), Some(i))),
+                _ => steps.push((part.to_string(), None)),
+            },
+        }
+    }
+    let shown = |upto: usize| {
+        let mut s = String::new();
+        for (name, index) in &steps[..=upto] {
+            match index {
+                Some(i) => s.push_str(&format!("[{i}]")),
+                None if s.is_empty() => s.push_str(name),
+                None => s.push_str(&format!(".{name}")),
+            }
+        }
+        s
+    };
+    let last = steps.len() - 1;
+    // `root` is moved into a value and back at the end, so that one loop
+    // walks tables and arrays alike.
+    let mut holder = toml::Value::Table(std::mem::take(root));
+    let mut cursor = &mut holder;
+    let mut outcome = Ok(());
+    for (i, (name, index)) in steps.iter().enumerate() {
+        let step: &mut toml::Value = match (cursor, index) {
+            (toml::Value::Table(t), None) => {
+                if i == last {
+                    t.insert(name.clone(), value);
+                    break;
+                }
+                t.entry(name.clone())
+                    .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+            }
+            (toml::Value::Array(a), Some(k)) => {
+                let n = a.len();
+                match a.get_mut(*k) {
+                    Some(v) if i < last => v,
+                    Some(_) => {
+                        outcome = Err(case_error(
+                            path,
+                            shown(i),
+                            "is an entry of an array: set one of its keys, e.g. .value",
+                        ));
+                        break;
+                    }
+                    None => {
+                        let base = shown(i.saturating_sub(1));
+                        outcome = Err(case_error(
+                            path,
+                            shown(i),
+                            format!(
+                                "the case has {n} [[{base}]] entries, numbered from 0{}",
+                                if n > 0 {
+                                    format!(" ({base}[0]…{base}[{}])", n - 1)
+                                } else {
+                                    String::new()
+                                }
+                            ),
+                        ));
+                        break;
+                    }
+                }
+            }
+            (toml::Value::Array(_), None) => {
+                let base = shown(i.saturating_sub(1));
+                outcome = Err(case_error(
                     path,
-                    parts[..=i].join("."),
+                    base.clone(),
+                    format!(
+                        "is an array of tables: name an entry by its index, e.g. {base}[0].{name}"
+                    ),
+                ));
+                break;
+            }
+            (_, Some(_)) => {
+                outcome = Err(case_error(
+                    path,
+                    shown(i.saturating_sub(1)),
+                    "is not an array",
+                ));
+                break;
+            }
+            (_, None) => {
+                outcome = Err(case_error(
+                    path,
+                    shown(i.saturating_sub(1)),
                     "is a value, not a table, so it has no sub-keys",
                 ));
+                break;
             }
         };
+        cursor = step;
     }
-    table.insert(parts[parts.len() - 1].to_string(), value);
-    Ok(())
+    if let toml::Value::Table(t) = holder {
+        *root = t;
+    }
+    outcome
 }
 
 /// Parse case text (with its path for messages) and apply overrides.
