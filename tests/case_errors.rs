@@ -206,6 +206,23 @@ fn dotted_override_into_a_value_is_refused() {
 }
 
 #[test]
+fn an_override_read_as_a_string_says_why() {
+    // 1e400 overflows TOML's float and was reported as a wrong type alone.
+    expect(&[("solid.Hm", "1e400")], "solid.Hm", "beyond f64's range");
+    // A mistyped word stays the plain type error.
+    let msg = error_of(&[("solid.Hm", "abc")]);
+    assert!(
+        msg.contains("expected f64") && !msg.contains("range"),
+        "{msg}"
+    );
+    expect(
+        &[("output.times", "[ten]")],
+        "output.times",
+        "the words in it need quotes",
+    );
+}
+
+#[test]
 fn array_entries_are_set_by_index() {
     // `[[boundary]]` keys could not be set at all (the user trial of
     // 2026-12-20): `boundary[2].value` was an unknown field, and

@@ -93,8 +93,14 @@ pub fn run_case(
             r.t, r.top_displacement, r.top_outflow, r.j_bottom, r.mean_f
         ));
     }
+    // J(0) at the time reached: t_end only if the run got there.
+    let at = if run.failure.is_some() {
+        format!("t = {:.4e} s", f.t_reached)
+    } else {
+        "t_end".to_string()
+    };
     report.line(format!(
-        "  <f> = {:.4}, <beta> = {}, peak outflow {:.4e} m/s, J(0, t_end) = {:.4}",
+        "  <f> = {:.4}, <beta> = {}, peak outflow {:.4e} m/s, J(0, {at}) = {:.4}",
         f.mean_f,
         f.mean_beta.map_or("-".into(), |b| format!("{b:.4e} 1/m")),
         f.top_outflow_peak,

@@ -188,6 +188,13 @@ impl Case {
                 );
             }
         }
+        // The value as the case wrote it ("x", 3), not as Rust holds it.
+        let written = |a: Option<&str>| {
+            a.map_or_else(
+                || t.get("axis").map_or(String::new(), |v| v.to_string()),
+                |s| format!("\"{s}\""),
+            )
+        };
         let axis = match (t.get("axis").map(|a| a.as_str()), range) {
             (None, _) | (Some(Some("z")), _) => Axis::Z,
             (Some(Some("x")), None) => Axis::X,
@@ -195,13 +202,13 @@ impl Case {
             (Some(other), Some(_)) => {
                 return c.fail(
                     &format!("{key}.axis"),
-                    format!("{other:?}: the 1D column runs along \"z\""),
+                    format!("{}: the 1D column runs along \"z\"", written(other)),
                 );
             }
             (Some(other), None) => {
                 return c.fail(
                     &format!("{key}.axis"),
-                    format!("{other:?}: expected \"x\", \"y\" or \"z\""),
+                    format!("{}: expected \"x\", \"y\" or \"z\"", written(other)),
                 )
             }
         };

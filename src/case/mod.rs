@@ -49,6 +49,23 @@ pub fn parse_override_value(text: &str) -> toml::Value {
     }
 }
 
+/// Why a `--set` value that became a string was probably not meant as one,
+/// for the message when the key wants something else: a number out of
+/// f64's range (1e400 read as the text "1e400", "expected f64"), or an
+/// array or table whose words lack quotes (`[topp]`).
+pub fn override_hint(text: &str) -> Option<&'static str> {
+    let t = text.trim();
+    if t.parse::<f64>().is_ok_and(|v| v.is_infinite()) && !t.to_ascii_lowercase().contains("inf") {
+        Some("the number is beyond f64's range (about 1.8e308)")
+    } else if t.starts_with('[') || t.starts_with('{') {
+        Some(
+            "not TOML, so it was read as one string: the words in it need quotes, e.g. '[\"top\"]'",
+        )
+    } else {
+        None
+    }
+}
+
 /// Set a dotted key in a TOML table, creating intermediate tables. An
 /// entry of an array of tables is named by its index from 0, as error
 /// messages name it: `boundary[2].value` (or `boundary.2.value`). Without
@@ -205,7 +222,20 @@ pub fn parse_case(text: &str, path: &Path, overrides: &[(String, String)]) -> Re
             .map(str::trim)
             .filter(|l| !l.is_empty() && !l.starts_with("in `"))
             .collect();
-        case_error(path, key, message.join(" "))
+        let mut message = message.join(" ");
+        // The override behind an "invalid type: string" error, if any.
+        if message.starts_with("invalid type: string") {
+            if let Some(hint) = overrides
+                .iter()
+                .find(|(k, _)| {
+                    key.replace('[', ".").replace(']', "") == k.replace('[', ".").replace(']', "")
+                })
+                .and_then(|(_, v)| override_hint(v))
+            {
+                message = format!("{message} ({hint})");
+            }
+        }
+        case_error(path, key, message)
     })
 }
 

@@ -138,6 +138,10 @@ fn clear_earlier_run(out: &Path) -> Result<()> {
             {
                 if run.path().is_dir() {
                     clear_earlier_run(&run.path())?;
+                    // Emptied, it is gone too (a rerun with other laws left
+                    // empty folders of the old ones); one with the user's
+                    // own files in it stays.
+                    let _ = std::fs::remove_dir(run.path());
                 }
             }
         }
