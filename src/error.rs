@@ -28,6 +28,18 @@ pub enum Error {
     #[error("{path}: {message}")]
     Mesh { path: PathBuf, message: String },
 
+    /// A gmsh MSH 4 file is malformed: the section it is in (`$Nodes`, …),
+    /// the line of a text file or byte of a binary one where that is known,
+    /// and what was expected there. Separate fields, so that a caller (or a
+    /// test) can tell where without parsing the message.
+    #[error("{path}: {section}{}: {message}", .at.map(|p| format!(", {p}")).unwrap_or_default())]
+    MeshSection {
+        path: PathBuf,
+        section: String,
+        at: Option<MeshPlace>,
+        message: String,
+    },
+
     /// A sparse factorization or solve failed or lost accuracy.
     #[error("linear solver: {0}")]
     LinearSolve(String),
@@ -86,7 +98,10 @@ impl Error {
     pub fn exit_code(&self) -> i32 {
         match self {
             Error::Compaction { .. } | Error::NoConvergence { .. } | Error::BenchRun { .. } => 1,
-            Error::Case { .. } | Error::Argument { .. } | Error::Mesh { .. } => 3,
+            Error::Case { .. }
+            | Error::Argument { .. }
+            | Error::Mesh { .. }
+            | Error::MeshSection { .. } => 3,
             Error::Usage { .. } => 2,
             Error::Interrupted { signal, .. } => 128 + signal,
             Error::LinearSolve(_) | Error::Petsc { .. } => 1,
@@ -100,6 +115,23 @@ impl Error {
         Error::Io {
             path: path.into(),
             source,
+        }
+    }
+}
+
+/// Where in a mesh file: a line counts for text, a byte offset for binary
+/// data, where lines mean nothing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MeshPlace {
+    Line(usize),
+    Byte(usize),
+}
+
+impl std::fmt::Display for MeshPlace {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            MeshPlace::Line(n) => write!(f, "line {n}"),
+            MeshPlace::Byte(n) => write!(f, "byte {n}"),
         }
     }
 }

@@ -3,7 +3,7 @@
 //! binary files, so we read that section ourselves for both versions.
 
 use super::{upgrade_to_p2, Face, Group, Mesh};
-use crate::error::{Error, Result};
+use crate::error::{Error, MeshPlace, Result};
 use nalgebra::Vector3;
 use std::collections::HashMap;
 use std::path::Path;
@@ -11,6 +11,20 @@ use std::path::Path;
 fn mesh_error(path: &Path, message: impl Into<String>) -> Error {
     Error::Mesh {
         path: path.to_path_buf(),
+        message: message.into(),
+    }
+}
+
+fn section_error(
+    path: &Path,
+    section: &str,
+    at: Option<MeshPlace>,
+    message: impl Into<String>,
+) -> Error {
+    Error::MeshSection {
+        path: path.to_path_buf(),
+        section: section.to_string(),
+        at,
         message: message.into(),
     }
 }
@@ -92,41 +106,55 @@ fn nodes_of_type(t: i64) -> Option<usize> {
         9 => 6,
         10 => 9,
         11 => 10,
+        12 => 27,
+        13 => 18,
+        14 => 14,
         15 => 1,
         16 => 8,
+        17 => 20,
         _ => return None,
     })
 }
 
-/// `$PhysicalNames`: `dim tag "name"` lines.
+/// `$PhysicalNames`: `dim tag "name"` lines. Text even in a binary file,
+/// so its errors give a line.
 fn physical_names(bytes: &[u8], path: &Path) -> Result<HashMap<(usize, i64), String>> {
     let mut out = HashMap::new();
     let start = match find(bytes, b"$PhysicalNames") {
         Some(s) => s,
         None => return Ok(out),
     };
+    let first = line_of(bytes, start);
     let end = find(&bytes[start..], b"$EndPhysicalNames")
         .map(|e| start + e)
-        .ok_or_else(|| mesh_error(path, "$PhysicalNames has no $EndPhysicalNames"))?;
+        .ok_or_else(|| {
+            section_error(
+                path,
+                "$PhysicalNames",
+                Some(MeshPlace::Line(first)),
+                "no $EndPhysicalNames after it",
+            )
+        })?;
     let text = String::from_utf8_lossy(&bytes[start..end]);
-    for line in text.lines().skip(2) {
+    for (k, line) in text.lines().enumerate().skip(2) {
         let line = line.trim();
         if line.is_empty() {
             continue;
         }
+        let bad = || {
+            section_error(
+                path,
+                "$PhysicalNames",
+                Some(MeshPlace::Line(first + k)),
+                format!("expected: dimension tag \"name\", found {line:?}"),
+            )
+        };
         let mut it = line.splitn(3, char::is_whitespace);
         let (Some(d), Some(t), Some(n)) = (it.next(), it.next(), it.next()) else {
-            return Err(mesh_error(
-                path,
-                format!("bad $PhysicalNames line {line:?}"),
-            ));
+            return Err(bad());
         };
-        let dim: usize = d
-            .parse()
-            .map_err(|_| mesh_error(path, format!("bad $PhysicalNames line {line:?}")))?;
-        let tag: i64 = t
-            .parse()
-            .map_err(|_| mesh_error(path, format!("bad $PhysicalNames line {line:?}")))?;
+        let dim: usize = d.parse().map_err(|_| bad())?;
+        let tag: i64 = t.parse().map_err(|_| bad())?;
         out.insert((dim, tag), n.trim().trim_matches('"').to_string());
     }
     Ok(out)
@@ -156,7 +184,7 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Mesh> {
         .and_then(|v| v.parse().ok())
         .ok_or_else(|| mesh_error(path, "unreadable $MeshFormat"))?;
     let mut raw = if (4.0..5.0).contains(&version) {
-        read_v4(bytes, path)?
+        read_v4(bytes, header, path)?
     } else if (2.0..3.0).contains(&version) {
         read_v2(bytes, path)?
     } else {
@@ -169,21 +197,34 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Mesh> {
     build(raw, path)
 }
 
-fn read_v4(bytes: &[u8], path: &Path) -> Result<Raw> {
-    let msh = mshio::parse_msh_bytes(bytes).map_err(|e| {
-        mesh_error(
-            path,
-            format!(
-                "MSH 4.1 parse error: {}",
-                e.to_string().lines().next().unwrap_or("")
-            ),
-        )
+/// MSH 4.1 through mshio. Its errors say only which number parser stopped
+/// where ("During parsing..."), so the file is checked around it: the
+/// header and, for text, the sections' start and end lines before; the
+/// failing section line by line, or mshio's backtrace, after.
+fn read_v4(bytes: &[u8], start: usize, path: &Path) -> Result<Raw> {
+    let format = v4_format(bytes, start, path)?;
+    if !format.binary {
+        scan_sections(bytes, start, path)?;
+    }
+    check_counts(bytes, &format, path)?;
+    // mshio wants `$MeshFormat` as the first bytes; its errors point into
+    // this slice of `bytes`, so offsets stay those of the file.
+    let msh = mshio::parse_msh_bytes(&bytes[start..]).map_err(|e| {
+        let (section, error) = explain(&e, bytes, &format, path);
+        if format.binary {
+            return error;
+        }
+        check_lines(bytes, start, &section, path).unwrap_or(error)
     })?;
     let mut raw = Raw::default();
-    let nodes = msh
-        .data
-        .nodes
-        .ok_or_else(|| mesh_error(path, "no $Nodes section"))?;
+    let nodes = msh.data.nodes.ok_or_else(|| {
+        section_error(
+            path,
+            "$Nodes",
+            None,
+            "the file has no $Nodes section: is it truncated?",
+        )
+    })?;
     // Dense tags: none stored, they run from min_node_tag in file order.
     let mut next_tag = nodes.min_node_tag;
     for block in &nodes.node_blocks {
@@ -208,7 +249,14 @@ fn read_v4(bytes: &[u8], path: &Path) -> Result<Raw> {
     let entities = msh
         .data
         .entities
-        .ok_or_else(|| mesh_error(path, "no $Entities section (physical groups are needed)"))?;
+        .ok_or_else(|| {
+            section_error(
+                path,
+                "$Entities",
+                None,
+                "the file has no $Entities section (the physical groups are read from it): is it truncated?",
+            )
+        })?;
     let mut physical: HashMap<(i32, i32), i64> = HashMap::new();
     for p in &entities.points {
         if let Some(&t) = p.physical_tags.first() {
@@ -230,10 +278,14 @@ fn read_v4(bytes: &[u8], path: &Path) -> Result<Raw> {
             physical.insert((3, v.tag), p as i64);
         }
     }
-    let elements = msh
-        .data
-        .elements
-        .ok_or_else(|| mesh_error(path, "no $Elements section"))?;
+    let elements = msh.data.elements.ok_or_else(|| {
+        section_error(
+            path,
+            "$Elements",
+            None,
+            "the file has no $Elements section: is it truncated?",
+        )
+    })?;
     for block in &elements.element_blocks {
         let dim = block.entity_dim;
         let t = block.element_type as i64;
@@ -254,6 +306,599 @@ fn read_v4(bytes: &[u8], path: &Path) -> Result<Raw> {
         }
     }
     Ok(raw)
+}
+
+/// The 1-based number of the line that byte `offset` is on.
+fn line_of(bytes: &[u8], offset: usize) -> usize {
+    let end = offset.min(bytes.len());
+    bytes[..end].iter().filter(|&&c| c == b'\n').count() + 1
+}
+
+/// A line or token as a message shows it: short, and readable whatever
+/// bytes it holds.
+fn shown(text: &[u8]) -> String {
+    let cut = &text[..text.len().min(60)];
+    let s = String::from_utf8_lossy(cut).into_owned();
+    if cut.len() < text.len() {
+        format!("{s}…")
+    } else {
+        s
+    }
+}
+
+/// The section names of the MSH 4.1 format, to tell a section's start
+/// from data inside an unknown section.
+const SECTIONS: [&str; 14] = [
+    "MeshFormat",
+    "PhysicalNames",
+    "Entities",
+    "PartitionedEntities",
+    "Nodes",
+    "Elements",
+    "Periodic",
+    "GhostElements",
+    "Parametrizations",
+    "NodeData",
+    "ElementData",
+    "ElementNodeData",
+    "InterpolationScheme",
+    "Comments",
+];
+
+/// The sections read here or by mshio; mshio skips any other to its end
+/// line, whatever lines it holds, and so does the scan.
+const READ: [&str; 5] = [
+    "MeshFormat",
+    "PhysicalNames",
+    "Entities",
+    "Nodes",
+    "Elements",
+];
+
+/// `Name` if the (trimmed) line is `$Name`.
+fn section_name(line: &[u8]) -> Option<&str> {
+    let name = std::str::from_utf8(line.strip_prefix(b"$")?).ok()?;
+    (!name.is_empty() && name.bytes().all(|c| c.is_ascii_alphabetic())).then_some(name)
+}
+
+/// The offset just after the line `$name` (the first one from `from`).
+fn section_body(bytes: &[u8], from: usize, name: &str) -> Option<usize> {
+    let tag = format!("${name}");
+    let mut at = from;
+    while let Some(k) = find(bytes.get(at..)?, tag.as_bytes()) {
+        let p = at + k;
+        let line_start = p == 0 || bytes[p - 1] == b'\n';
+        let rest = &bytes[p + tag.len()..];
+        let eol = if rest.starts_with(b"\n") {
+            Some(1)
+        } else if rest.starts_with(b"\r\n") {
+            Some(2)
+        } else {
+            None
+        };
+        if let (true, Some(n)) = (line_start, eol) {
+            return Some(p + tag.len() + n);
+        }
+        at = p + 1;
+    }
+    None
+}
+
+/// What `$MeshFormat` says, as far as the checks around mshio need it.
+struct Format {
+    binary: bool,
+    /// Bytes of a binary `size_t`.
+    size_t: usize,
+    little_endian: bool,
+    /// The format line ends in CRLF, a sign that a binary file went through
+    /// a text conversion (gmsh writes binary files with bare LF).
+    crlf: bool,
+}
+
+/// The header line, checked here because mshio panics on some malformed
+/// ones (a data size it has no parser for, one that overflows) and calls
+/// MSH 4.0 only "unsupported".
+fn v4_format(bytes: &[u8], start: usize, path: &Path) -> Result<Format> {
+    let line = line_of(bytes, start) + 1;
+    let bad = |m: String| section_error(path, "$MeshFormat", Some(MeshPlace::Line(line)), m);
+    let rest = &bytes[start + "$MeshFormat".len()..];
+    let rest = rest
+        .strip_prefix(b"\n")
+        .or_else(|| rest.strip_prefix(b"\r\n"))
+        .ok_or_else(|| bad("expected a line break after $MeshFormat".into()))?;
+    let eol = rest
+        .iter()
+        .position(|&c| c == b'\n')
+        .ok_or_else(|| bad("the file ends in the format line: is it truncated?".into()))?;
+    let text = &rest[..eol];
+    let crlf = text.ends_with(b"\r");
+    let text = text.strip_suffix(b"\r").unwrap_or(text);
+    let fields: Vec<&[u8]> = text.split(|&c| c == b' ').collect();
+    if fields.len() != 3 || fields.iter().any(|f| f.is_empty()) {
+        return Err(bad(format!(
+            "expected: version file-type data-size, one space apart (gmsh writes \"4.1 0 8\"), found {:?}",
+            shown(text)
+        )));
+    }
+    let version = String::from_utf8_lossy(fields[0]);
+    match version.parse::<f64>() {
+        Ok(v) if v == 4.1 => {}
+        Ok(v) if v == 4.0 => {
+            return Err(bad(
+                "MSH 4.0 is not read: save as 4.1 or 2.2 (gmsh: Mesh.MshFileVersion = 4.1)".into(),
+            ))
+        }
+        _ => {
+            return Err(bad(format!(
+                "MSH version {version} is not read: save as 4.1 or 2.2 (gmsh: Mesh.MshFileVersion = 4.1)"
+            )))
+        }
+    }
+    let binary = match fields[1] {
+        b"0" => false,
+        b"1" => true,
+        f => {
+            return Err(bad(format!(
+                "file type {:?}: expected 0 (text) or 1 (binary)",
+                shown(f)
+            )))
+        }
+    };
+    let size_t = std::str::from_utf8(fields[2])
+        .ok()
+        .filter(|f| f.bytes().all(|c| c.is_ascii_digit()))
+        .and_then(|f| f.parse::<usize>().ok())
+        .ok_or_else(|| {
+            bad(format!(
+                "data size {:?}: expected the bytes of a size_t, 8",
+                shown(fields[2])
+            ))
+        })?;
+    if binary && size_t != 4 && size_t != 8 {
+        return Err(bad(format!(
+            "data size {size_t}: a binary file's size_t must be 4 or 8 bytes (gmsh writes 8)"
+        )));
+    }
+    let mut little_endian = true;
+    if binary {
+        // A file sent through a text transfer or a line-ending conversion
+        // loses this check value first.
+        let one = rest
+            .get(eol + 1..eol + 5)
+            .and_then(|b| <[u8; 4]>::try_from(b).ok());
+        match one {
+            Some(b) if i32::from_le_bytes(b) == 1 => {}
+            Some(b) if i32::from_be_bytes(b) == 1 => little_endian = false,
+            _ => {
+                return Err(bad("a binary file, but the integer 1 that must follow this line is not there: the file is damaged (was it converted as text?)".into()))
+            }
+        }
+    }
+    if find(rest, b"$EndMeshFormat").is_none() {
+        return Err(bad("no $EndMeshFormat after the format line".into()));
+    }
+    Ok(Format {
+        binary,
+        size_t,
+        little_endian,
+        crlf,
+    })
+}
+
+/// A text file's sections: every `$Name` line closed by its `$EndName`
+/// before the next section starts, and one each of the three sections
+/// mshio reads. On a truncated file or a lost end line mshio names only
+/// the number it failed to read, often in another section.
+fn scan_sections(bytes: &[u8], start: usize, path: &Path) -> Result<()> {
+    let first = line_of(bytes, start);
+    let mut open: Option<(&str, usize)> = None;
+    let mut seen: Vec<(&str, usize)> = Vec::new();
+    let mut last = first;
+    let mut previous = "$MeshFormat".to_string();
+    for (k, raw) in bytes[start..].split(|&c| c == b'\n').enumerate() {
+        let n = first + k;
+        let line = raw.trim_ascii();
+        if line.is_empty() {
+            continue;
+        }
+        last = n;
+        let name = section_name(line);
+        match (open, name) {
+            (None, None) => {
+                return Err(section_error(
+                    path,
+                    &format!("after ${previous}"),
+                    Some(MeshPlace::Line(n)),
+                    format!(
+                        "expected a section's first line ($Nodes, $Elements, …) or the end of the file, found {:?}",
+                        shown(line)
+                    ),
+                ))
+            }
+            (None, Some(name)) => {
+                if let Some(opened) = name.strip_prefix("End") {
+                    return Err(section_error(
+                        path,
+                        &format!("${opened}"),
+                        Some(MeshPlace::Line(n)),
+                        format!("${name} with no ${opened} before it"),
+                    ));
+                }
+                if ["Entities", "Nodes", "Elements"].contains(&name) {
+                    if let Some((_, a)) = seen.iter().find(|(s, _)| *s == name) {
+                        return Err(section_error(
+                            path,
+                            &format!("${name}"),
+                            Some(MeshPlace::Line(n)),
+                            format!("a second ${name} section (the first starts at line {a}): a file with one is read"),
+                        ));
+                    }
+                    seen.push((name, n));
+                }
+                open = Some((name, n));
+            }
+            (Some((opened, a)), Some(name)) => {
+                if name.strip_prefix("End") == Some(opened) {
+                    previous = name.to_string();
+                    open = None;
+                } else if READ.contains(&opened)
+                    && (name.starts_with("End") || SECTIONS.contains(&name))
+                {
+                    return Err(section_error(
+                        path,
+                        &format!("${opened}"),
+                        Some(MeshPlace::Line(n)),
+                        format!("${opened} (from line {a}) has no $End{opened}: this line is ${name}"),
+                    ));
+                }
+            }
+            (Some(_), None) => {}
+        }
+    }
+    match open {
+        Some((opened, a)) => Err(section_error(
+            path,
+            &format!("${opened}"),
+            Some(MeshPlace::Line(last)),
+            format!("the file ends inside ${opened} (from line {a}), with no $End{opened}: is it truncated?"),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// mshio computes a section's count minus one, which overflows (a panic in
+/// a build with overflow checks) when `$Nodes` or `$Elements` announces
+/// none; such a file has no mesh anyway.
+fn check_counts(bytes: &[u8], format: &Format, path: &Path) -> Result<()> {
+    for (name, what) in [("Nodes", "nodes"), ("Elements", "elements")] {
+        let Some(body) = section_body(bytes, 0, name) else {
+            continue;
+        };
+        let count = if format.binary {
+            let z = format.size_t;
+            bytes.get(body + z..body + 2 * z).map(|b| {
+                let mut v = [0u8; 8];
+                if format.little_endian {
+                    v[..z].copy_from_slice(b);
+                    u64::from_le_bytes(v)
+                } else {
+                    v[8 - z..].copy_from_slice(b);
+                    u64::from_be_bytes(v)
+                }
+            })
+        } else {
+            let line = bytes[body..].split(|&c| c == b'\n').next().unwrap_or(b"");
+            String::from_utf8_lossy(line)
+                .split_whitespace()
+                .nth(1)
+                .and_then(|v| v.parse::<u64>().ok())
+        };
+        if count == Some(0) {
+            let at = if format.binary {
+                MeshPlace::Byte(body)
+            } else {
+                MeshPlace::Line(line_of(bytes, body))
+            };
+            return Err(section_error(
+                path,
+                &format!("${name}"),
+                Some(at),
+                format!("the section announces no {what}: is the mesh empty (was it generated, gmsh -3)?"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// mshio's contexts that name a block or an entry, as the message says them.
+fn block_name(context: &str) -> Option<String> {
+    for (prefix, name) in [
+        ("node entity block (", "node block "),
+        ("element entity block (", "element block "),
+        ("element definition (", "element "),
+        ("point entity (", "point "),
+        ("curve entity (", "curve "),
+        ("surface entity (", "surface "),
+        ("volume entity (", "volume "),
+    ] {
+        if let Some(rest) = context.strip_prefix(prefix) {
+            return Some(format!("{name}{}", rest.trim_end_matches(')')));
+        }
+    }
+    None
+}
+
+/// mshio's error as a section, a place and what was expected there. The
+/// backtrace's slices point into `bytes`, which gives the offset; its
+/// contexts give the section and the block.
+fn explain(
+    e: &mshio::MshParserError<&[u8]>,
+    bytes: &[u8],
+    format: &Format,
+    path: &Path,
+) -> (String, Error) {
+    use mshio::error::MshParserErrorKind as Kind;
+    let base = bytes.as_ptr() as usize;
+    let offset = |s: &[u8]| {
+        (s.as_ptr() as usize)
+            .checked_sub(base)
+            .filter(|&o| o <= bytes.len())
+    };
+    let contexts: Vec<&str> = e
+        .backtrace
+        .iter()
+        .filter_map(|(_, k)| k.context())
+        .collect();
+    let mut off = e
+        .backtrace
+        .first()
+        .and_then(|(s, _)| offset(s))
+        .unwrap_or(bytes.len());
+    if !format.binary {
+        while off < bytes.len() && bytes[off].is_ascii_whitespace() {
+            off += 1;
+        }
+    }
+    let named = contexts.iter().rev().find_map(|c| match *c {
+        "MSH file header section" | "MSH format header content" => Some("$MeshFormat"),
+        "entity section" => Some("$Entities"),
+        "node section" => Some("$Nodes"),
+        "element section" => Some("$Elements"),
+        _ => None,
+    });
+    // Without a context (a missing end line, an unknown section) the
+    // section is the last one started before the error.
+    let section = named.map(str::to_string).unwrap_or_else(|| {
+        SECTIONS
+            .iter()
+            .filter_map(|name| {
+                let mut best = None;
+                let mut from = 0;
+                while let Some(b) = section_body(&bytes[..off], from, name) {
+                    best = Some(b);
+                    from = b;
+                }
+                best.map(|b| (b, *name))
+            })
+            .max()
+            .map(|(_, name)| format!("${name}"))
+            .unwrap_or_else(|| "$MeshFormat".to_string())
+    });
+    // `$MeshFormat` and `$PhysicalNames` are text even in a binary file.
+    let at = if format.binary && section != "$MeshFormat" && section != "$PhysicalNames" {
+        MeshPlace::Byte(off)
+    } else {
+        MeshPlace::Line(line_of(bytes, off))
+    };
+    let token = {
+        let rest = &bytes[off.min(bytes.len())..];
+        let end = rest
+            .iter()
+            .position(|c| c.is_ascii_whitespace())
+            .unwrap_or(rest.len());
+        shown(&rest[..end])
+    };
+    let found = if format.binary {
+        String::new()
+    } else {
+        format!(", found {token:?}")
+    };
+    let end_tag = format!("$End{}", section.trim_start_matches('$'));
+    let blocks: Vec<String> = contexts
+        .iter()
+        .rev()
+        .filter_map(|c| block_name(c))
+        .collect();
+    let within = if blocks.is_empty() {
+        String::new()
+    } else {
+        format!(" (in {})", blocks.join(", "))
+    };
+    // The innermost context that says what was being read ("y coordinate").
+    let reading = contexts
+        .iter()
+        .find(|c| {
+            block_name(c).is_none()
+                && !c.starts_with("value ")
+                && !c.starts_with(char::is_uppercase)
+                && !c.ends_with(" section")
+                && !c.starts_with("MSH ")
+        })
+        .copied();
+    // A binary file gives no line to end early on; the lost end line tells.
+    let truncated =
+        off >= bytes.len() || (format.binary && find(&bytes[off..], end_tag.as_bytes()).is_none());
+    let kind = e.first_msh_error();
+    let message = match &kind {
+        Some(Kind::Unimplemented) if contexts.iter().any(|c| c.contains("parametric")) => format!(
+            "parametric node coordinates{within} are not read: save the mesh with Mesh.SaveParametric = 0 (the default)"
+        ),
+        Some(Kind::Unimplemented) if contexts.iter().any(|c| c.starts_with("Multiple")) => {
+            let which = contexts.iter().find(|c| c.starts_with("Multiple")).copied().unwrap_or("");
+            let s = if which.contains("entity") {
+                "$Entities"
+            } else if which.contains("node") {
+                "$Nodes"
+            } else {
+                "$Elements"
+            };
+            return (
+                s.to_string(),
+                section_error(path, s, None, format!("more than one {s} section: a file with one is read")),
+            );
+        }
+        Some(Kind::Unimplemented) => {
+            format!("an element type whose number of nodes is not known{within}")
+        }
+        Some(Kind::UnknownElement) => {
+            let value = contexts
+                .iter()
+                .find_map(|c| c.strip_prefix("value "))
+                .unwrap_or("?");
+            format!("unknown element type {value}{within}: is a count or an element line before it wrong?")
+        }
+        _ if truncated => match reading {
+            Some(r) => format!("the file ends inside {section} while reading the {r}{within}: is it truncated?"),
+            None => format!("the file ends inside {section}{within}: is it truncated?"),
+        },
+        Some(Kind::InvalidSectionHeader) => {
+            return (
+                section.clone(),
+                section_error(
+                    path,
+                    &format!("after {end_tag}"),
+                    Some(at),
+                    format!("expected a section's first line ($Nodes, $Elements, …) or the end of the file{found}"),
+                ),
+            );
+        }
+        None if contexts.is_empty() => format!(
+            "expected {end_tag}, the end of the section, after the entries it announces{found}: is a count right, or does a line have a field too many?"
+        ),
+        Some(Kind::InvalidTag)
+        | Some(Kind::InvalidParameter)
+        | Some(Kind::ValueOutOfRange(_))
+        | Some(Kind::TooManyEntities)
+        | Some(Kind::InvalidFileHeader) => {
+            // mshio's own sentence where it has one ("Node tag 0 is reserved…").
+            let why = contexts
+                .iter()
+                .find(|c| c.contains(' ') && c.chars().next().is_some_and(char::is_uppercase))
+                .map(|c| c.to_string())
+                .unwrap_or_else(|| kind.as_ref().map(|k| k.to_string()).unwrap_or_default());
+            match reading {
+                Some(r) if !format.binary => format!("the {r} is {token:?}: {why}{within}"),
+                Some(r) => format!("the {r}: {why}{within}"),
+                None => format!("{why}{found}{within}"),
+            }
+        }
+        _ => match reading {
+            Some(r) => format!("expected the {r}, a number{found}{within}"),
+            None => format!("cannot be read here{found}{within}"),
+        },
+    };
+    let hint = if format.binary && format.crlf {
+        " (its line ends are CRLF: was the file converted as text?)"
+    } else {
+        ""
+    };
+    (
+        section.clone(),
+        section_error(path, &section, Some(at), format!("{message}{hint}")),
+    )
+}
+
+/// A text `$Nodes` or `$Elements` line by line, once mshio has failed in
+/// it. mshio reads numbers across line breaks, so a line with a field too
+/// many or too few shifts everything after it and the error comes blocks
+/// later (an "unknown element type", a missing end line); the first line
+/// that does not fit is what the user needs. `None`: nothing found here
+/// (mshio's own account stands).
+fn check_lines(bytes: &[u8], start: usize, section: &str, path: &Path) -> Option<Error> {
+    let name = match section {
+        "$Nodes" => "Nodes",
+        "$Elements" => "Elements",
+        _ => return None,
+    };
+    let body = section_body(bytes, start, name)?;
+    let first = line_of(bytes, body);
+    let mut lines = bytes[body..]
+        .split(|&c| c == b'\n')
+        .enumerate()
+        .map(|(k, l)| (first + k, l.trim_ascii()));
+    let err = |n: usize, m: String| Some(section_error(path, section, Some(MeshPlace::Line(n)), m));
+    let fields = |l: &[u8]| -> Vec<String> {
+        String::from_utf8_lossy(l)
+            .split_ascii_whitespace()
+            .map(str::to_string)
+            .collect()
+    };
+    let ints = |f: &[String]| -> Option<Vec<i64>> { f.iter().map(|v| v.parse().ok()).collect() };
+    let end = format!("$End{name}");
+    let (n, l) = lines.next()?;
+    let Some(head) = ints(&fields(l)).filter(|h| h.len() == 4 && h[0] >= 0) else {
+        return err(
+            n,
+            format!(
+                "expected: blocks {} min-tag max-tag, four integers, found {:?}",
+                name.to_lowercase(),
+                shown(l)
+            ),
+        );
+    };
+    let blocks = head[0];
+    for b in 1..=blocks {
+        let (n, l) = lines.next()?;
+        if l == end.as_bytes() {
+            return err(n, format!("{end} after {} of the {blocks} blocks the section announces: is the count right?", b - 1));
+        }
+        let Some(h) = ints(&fields(l)).filter(|h| h.len() == 4 && h[3] >= 0) else {
+            let what = if name == "Nodes" {
+                "parametric nodes"
+            } else {
+                "element-type elements"
+            };
+            return err(n, format!("expected block {b} of {blocks}: dimension entity {what}, four integers, found {:?}", shown(l)));
+        };
+        let count = h[3];
+        if name == "Nodes" {
+            if h[2] != 0 {
+                return None; // parametric: mshio's message says so
+            }
+            for j in 1..=count {
+                let (n, l) = lines.next()?;
+                let f = fields(l);
+                if f.len() != 1 || f[0].parse::<u64>().is_err() {
+                    return err(n, format!("node block {b} of {blocks}: expected the tag of node {j} of {count}, found {:?}", shown(l)));
+                }
+            }
+            for j in 1..=count {
+                let (n, l) = lines.next()?;
+                let f = fields(l);
+                if f.len() != 3 || f.iter().any(|v| v.parse::<f64>().is_err()) {
+                    return err(n, format!("node block {b} of {blocks}: expected the x y z of node {j} of {count}, three numbers, found {:?}", shown(l)));
+                }
+            }
+        } else {
+            let t = h[2];
+            let k = nodes_of_type(t)?;
+            for j in 1..=count {
+                let (n, l) = lines.next()?;
+                let f = fields(l);
+                if f.len() != 1 + k || f.iter().any(|v| v.parse::<u64>().is_err()) {
+                    return err(n, format!(
+                        "element block {b} of {blocks} ({}s, gmsh type {t}): expected element {j} of {count} as a tag and {k} node tags, {} integers, found {} fields {:?}",
+                        element_name(t), 1 + k, f.len(), shown(l)
+                    ));
+                }
+            }
+        }
+    }
+    let (n, l) = lines.next()?;
+    if l != end.as_bytes() {
+        return err(n, format!("expected {end} after the {blocks} blocks the section announces, found {:?}: is a count right?", shown(l)));
+    }
+    None
 }
 
 fn push_element(
@@ -536,11 +1181,185 @@ mod tests {
     /// Read `text` as the mesh file `name` (written to the temp dir and
     /// removed after reading, so runs of the suite leave nothing behind).
     fn read_text(name: &str, text: &str) -> Result<Mesh> {
+        read_bytes(name, text.as_bytes())
+    }
+
+    fn read_bytes(name: &str, bytes: &[u8]) -> Result<Mesh> {
         let p = std::env::temp_dir().join(format!("biphasic-{}-{name}", std::process::id()));
-        std::fs::write(&p, text).unwrap();
+        std::fs::write(&p, bytes).unwrap();
         let mesh = read(&p);
         let _ = std::fs::remove_file(&p);
         mesh
+    }
+
+    fn shipped(name: &str) -> Vec<u8> {
+        let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("meshes")
+            .join(name);
+        std::fs::read(p).unwrap()
+    }
+
+    /// The shipped coarse cylinder (MSH 4.1 text) with line `n` (1-based)
+    /// replaced by `f` of it.
+    fn coarse_with_line(n: usize, f: impl Fn(&str) -> String) -> String {
+        let text = String::from_utf8(shipped("cylinder_coarse.msh")).unwrap();
+        let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+        lines[n - 1] = f(&lines[n - 1]);
+        lines.join("\n") + "\n"
+    }
+
+    /// An MSH 4 read error's section, place and full text; panics on a mesh
+    /// or on another kind of error, since these tests are about both.
+    fn v4_error(name: &str, bytes: &[u8]) -> (String, Option<MeshPlace>, String) {
+        match read_bytes(name, bytes) {
+            Ok(_) => panic!("{name} was read"),
+            Err(e) => {
+                let text = e.to_string();
+                assert!(text.contains(name), "{text}");
+                match e {
+                    Error::MeshSection { section, at, .. } => (section, at, text),
+                    other => panic!("not a section error: {other}"),
+                }
+            }
+        }
+    }
+
+    /// 1-based line of the first line equal to `line` in the coarse cylinder.
+    fn coarse_line(line: &str) -> usize {
+        let text = String::from_utf8(shipped("cylinder_coarse.msh")).unwrap();
+        text.lines().position(|l| l == line).unwrap() + 1
+    }
+
+    #[test]
+    fn truncated_text_v41_says_where_it_ends() {
+        let bytes = shipped("cylinder_coarse.msh");
+        let (section, at, e) = v4_error("cut.msh", &bytes[..30000]);
+        assert_eq!(section, "$Nodes", "{e}");
+        assert_eq!(at, Some(MeshPlace::Line(1285)), "{e}");
+        assert!(e.contains("no $EndNodes") && e.contains("truncated"), "{e}");
+    }
+
+    #[test]
+    fn missing_end_elements_is_named() {
+        let text = String::from_utf8(shipped("cylinder_coarse.msh")).unwrap();
+        let (section, at, e) = v4_error("noend.msh", text.replace("$EndElements\n", "").as_bytes());
+        assert_eq!(section, "$Elements", "{e}");
+        assert!(matches!(at, Some(MeshPlace::Line(_))), "{e}");
+        assert!(e.contains("no $EndElements"), "{e}");
+        // The same with a section after it: the line that should have ended it.
+        let text = text.replace("$EndElements\n", "$Comments\nx\n$EndComments\n");
+        let (section, at, e) = v4_error("noend2.msh", text.as_bytes());
+        assert_eq!(section, "$Elements", "{e}");
+        assert_eq!(
+            at,
+            Some(MeshPlace::Line(coarse_line("$EndElements"))),
+            "{e}"
+        );
+        assert!(
+            e.contains("has no $EndElements: this line is $Comments"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn non_numeric_coordinate_gives_its_line() {
+        // The fourth line after $Nodes: the first node's coordinates.
+        let n = coarse_line("$Nodes") + 4;
+        let text = coarse_with_line(n, |l| l.replacen(" 0 ", " abc ", 1));
+        let (section, at, e) = v4_error("abc.msh", text.as_bytes());
+        assert_eq!(section, "$Nodes", "{e}");
+        assert_eq!(at, Some(MeshPlace::Line(n)), "{e}");
+        assert!(
+            e.contains("expected the x y z of node 1") && e.contains("abc"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn extra_field_on_an_element_line_gives_its_line() {
+        // mshio reads on across the line break and fails far from here.
+        let n = coarse_line("$Elements") + 3;
+        let text = coarse_with_line(n, |l| format!("{l} 7"));
+        let (section, at, e) = v4_error("extra.msh", text.as_bytes());
+        assert_eq!(section, "$Elements", "{e}");
+        assert_eq!(at, Some(MeshPlace::Line(n)), "{e}");
+        assert!(
+            e.contains("as a tag and 6 node tags, 7 integers, found 8 fields"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn msh40_is_refused_by_name() {
+        let text = String::from_utf8(shipped("cylinder_coarse.msh")).unwrap();
+        let (section, at, e) = v4_error("v40.msh", text.replacen("4.1 0 8", "4 0 8", 1).as_bytes());
+        assert_eq!(section, "$MeshFormat", "{e}");
+        assert_eq!(at, Some(MeshPlace::Line(2)), "{e}");
+        assert!(
+            e.contains("MSH 4.0 is not read") && e.contains("Mesh.MshFileVersion = 4.1"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn truncated_binary_v41_says_where_it_ends() {
+        let bytes = shipped("cylinder_medium.msh");
+        let nodes = find(&bytes, b"$Nodes\n").unwrap();
+        let (section, at, e) = v4_error("cutb.msh", &bytes[..nodes + 2000]);
+        assert_eq!(section, "$Nodes", "{e}");
+        assert!(matches!(at, Some(MeshPlace::Byte(b)) if b > nodes), "{e}");
+        assert!(
+            e.contains("ends inside $Nodes") && e.contains("truncated"),
+            "{e}"
+        );
+        // Cut in the elements, the message names them and the block.
+        let elements = find(&bytes, b"$Elements\n").unwrap();
+        let (section, _, e) = v4_error("cutb2.msh", &bytes[..elements + 3000]);
+        assert_eq!(section, "$Elements", "{e}");
+        assert!(
+            e.contains("element block") && e.contains("truncated"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn parametric_nodes_name_the_gmsh_option() {
+        // The first block (a point) marked parametric.
+        let n = coarse_line("$Nodes") + 2;
+        let text = coarse_with_line(n, |_| "0 1 1 1".to_string());
+        let (section, at, e) = v4_error("param.msh", text.as_bytes());
+        assert_eq!(section, "$Nodes", "{e}");
+        assert!(matches!(at, Some(MeshPlace::Line(_))), "{e}");
+        assert!(
+            e.contains("parametric") && e.contains("Mesh.SaveParametric = 0"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn unreadable_binary_headers_are_errors_not_panics() {
+        let bytes = shipped("cylinder_medium.msh");
+        // mshio has no parser for a 3-byte size_t and would panic.
+        let (section, _, e) = v4_error("size3.msh", &swap(&bytes, b"4.1 1 8", b"4.1 1 3"));
+        assert_eq!(section, "$MeshFormat", "{e}");
+        assert!(e.contains("data size 3"), "{e}");
+        let (_, _, e) = v4_error("crlf.msh", &swap(&bytes, b"\n", b"\r\n"));
+        assert!(e.contains("CRLF"), "{e}");
+    }
+
+    fn swap(bytes: &[u8], from: &[u8], to: &[u8]) -> Vec<u8> {
+        let mut out = Vec::new();
+        let mut rest = bytes;
+        while let Some(k) = find(rest, from) {
+            out.extend_from_slice(&rest[..k]);
+            out.extend_from_slice(to);
+            rest = &rest[k + from.len()..];
+            if from == b"4.1 1 8" {
+                break;
+            }
+        }
+        out.extend_from_slice(rest);
+        out
     }
 
     #[test]
