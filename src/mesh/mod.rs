@@ -6,6 +6,7 @@
 //! then 3:(0,1) 4:(1,2) 5:(2,0). (VTK swaps tet nodes 8 and 9; see `io::vtk`.)
 
 mod gmsh;
+mod msh_check;
 pub mod partition;
 mod topology;
 
