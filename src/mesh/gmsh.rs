@@ -258,26 +258,48 @@ fn read_v4(bytes: &[u8], start: usize, path: &Path) -> Result<Raw> {
                 "the file has no $Entities section (the physical groups are read from it): is it truncated?",
             )
         })?;
-    let mut physical: HashMap<(i32, i32), i64> = HashMap::new();
+    // Every physical group of each entity: a surface may be in several
+    // (gmsh's MSH 2.2 writes its triangles once per group, and so do we).
+    // Only the first was kept, and a second group of the same faces was
+    // silently missing (the user trial of 2026-12-20: "lateral").
+    let mut physical: HashMap<(i32, i32), Vec<i64>> = HashMap::new();
+    let tags = |t: &[i32]| t.iter().map(|&t| t as i64).collect::<Vec<_>>();
     for p in &entities.points {
-        if let Some(&t) = p.physical_tags.first() {
-            physical.insert((0, p.tag), t as i64);
-        }
+        physical.insert((0, p.tag), tags(&p.physical_tags));
     }
     for c in &entities.curves {
-        if let Some(&t) = c.physical_tags.first() {
-            physical.insert((1, c.tag), t as i64);
-        }
+        physical.insert((1, c.tag), tags(&c.physical_tags));
     }
     for s in &entities.surfaces {
-        if let Some(&p) = s.physical_tags.first() {
-            physical.insert((2, s.tag), p as i64);
-        }
+        physical.insert((2, s.tag), tags(&s.physical_tags));
     }
     for v in &entities.volumes {
-        if let Some(&p) = v.physical_tags.first() {
-            physical.insert((3, v.tag), p as i64);
+        let t = tags(&v.physical_tags);
+        if t.len() > 1 {
+            let known = physical_names(bytes, path).unwrap_or_default();
+            let names: Vec<String> = t
+                .iter()
+                .map(|g| {
+                    known
+                        .get(&(3, *g))
+                        .cloned()
+                        .unwrap_or_else(|| g.to_string())
+                })
+                .collect();
+            return Err(section_error(
+                path,
+                "$Entities",
+                None,
+                format!(
+                    "volume {} is in {} physical volumes ({}): a tetrahedron has one material, \
+                     so give each volume one physical group",
+                    v.tag,
+                    t.len(),
+                    names.join(", ")
+                ),
+            ));
         }
+        physical.insert((3, v.tag), t);
     }
     let elements = msh.data.elements.ok_or_else(|| {
         section_error(
@@ -290,20 +312,24 @@ fn read_v4(bytes: &[u8], start: usize, path: &Path) -> Result<Raw> {
     for block in &elements.element_blocks {
         let dim = block.entity_dim;
         let t = block.element_type as i64;
-        let phys = physical.get(&(dim, block.entity_tag)).copied().unwrap_or(0);
-        if dim < 2 && phys == 0 {
-            continue; // a point or curve of no physical group
-        }
-        for e in &block.elements {
-            push_element(
-                &mut raw,
-                path,
-                dim as usize,
-                t,
-                e.element_tag,
-                e.nodes.clone(),
-                phys,
-            )?;
+        let groups = match physical.get(&(dim, block.entity_tag)) {
+            Some(g) if !g.is_empty() => g.clone(),
+            // a point or curve of no physical group
+            _ if dim < 2 => continue,
+            _ => vec![0],
+        };
+        for phys in groups {
+            for e in &block.elements {
+                push_element(
+                    &mut raw,
+                    path,
+                    dim as usize,
+                    t,
+                    e.element_tag,
+                    e.nodes.clone(),
+                    phys,
+                )?;
+            }
         }
     }
     Ok(raw)
@@ -492,6 +518,33 @@ fn build(raw: Raw, path: &Path) -> Result<Mesh> {
         ..Default::default()
     };
     let mut corner_tets: Vec<[usize; 4]> = Vec::new();
+    // MSH 2.2 lists a tetrahedron once per physical volume it is in (under
+    // a new id): twice would double its volume. Found by its corners.
+    let mut seen: HashMap<[u64; 4], i64> = HashMap::new();
+    for (id, nodes, phys) in &raw.tets {
+        let Some(corners) = nodes.get(..4) else {
+            continue;
+        };
+        let mut key = [corners[0], corners[1], corners[2], corners[3]];
+        key.sort_unstable();
+        if let Some(first) = seen.insert(key, *phys) {
+            let name = |g: i64| {
+                raw.names
+                    .get(&(3, g))
+                    .cloned()
+                    .unwrap_or_else(|| g.to_string())
+            };
+            return Err(mesh_error(
+                path,
+                format!(
+                    "element {id} is in two physical volumes ({} and {}): a tetrahedron has \
+                     one material, so give each volume one physical group",
+                    name(first),
+                    name(*phys)
+                ),
+            ));
+        }
+    }
     for (id, nodes, phys) in &raw.tets {
         if (nodes.len() == 4) != linear {
             return Err(mesh_error(
@@ -801,6 +854,53 @@ mod tests {
         let text = V22.replace("1 4 2 9 1 10 20 30 40", "1 4 2 9 1 20 10 30 40");
         let e = read_text("inv.msh", &text).unwrap_err().to_string();
         assert!(e.contains("element 1") && e.contains("inverted"), "{e}");
+    }
+
+    #[test]
+    fn a_surface_in_two_groups_is_in_both_and_a_volume_in_two_is_refused() {
+        // The user trial of 2026-12-20: MSH 4.1 kept only an entity's first
+        // physical group ("lateral" beside "sides" was missing), and a
+        // tetrahedron of two physical volumes (MSH 2.2) was read twice.
+        let text = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/meshes/square_column.msh"
+        ))
+        .unwrap();
+        let two = text
+            .replace("$PhysicalNames\n4\n", "$PhysicalNames\n5\n2 5 \"loaded\"\n")
+            .replace(
+                " 0.0020001 1 2 4 -2 10 6 -12",
+                " 0.0020001 2 2 5 4 -2 10 6 -12",
+            );
+        let m = read_text("two-groups.msh", &two).unwrap();
+        let count = |name: &str| {
+            let g = m.group(name, 2).unwrap();
+            m.faces.iter().filter(|f| f.group == g).count()
+        };
+        assert!(count("top") > 0);
+        assert_eq!(count("loaded"), count("top"));
+        let vol = text
+            .replace("$PhysicalNames\n4\n", "$PhysicalNames\n5\n3 7 \"other\"\n")
+            .replace(
+                " 0.0020001 1 1 6 -1 2 -3 4 -5 6",
+                " 0.0020001 2 1 7 6 -1 2 -3 4 -5 6",
+            );
+        let e = read_text("two-volumes.msh", &vol).unwrap_err().to_string();
+        assert!(
+            e.contains("volume 1 is in 2 physical volumes (volume, other)"),
+            "{e}"
+        );
+        // MSH 2.2 writes such a tetrahedron twice, under a new id.
+        let v22 = V22
+            .replace("$PhysicalNames\n2\n", "$PhysicalNames\n3\n3 8 \"other\"\n")
+            .replace("$Elements\n3\n", "$Elements\n4\n4 4 2 8 1 10 20 30 40\n");
+        let e = read_text("two-volumes-22.msh", &v22)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("is in two physical volumes (other and volume)"),
+            "{e}"
+        );
     }
 
     #[test]
