@@ -165,3 +165,19 @@ fn a_steep_law_is_warned_and_its_failure_is_no_compaction() {
         "{err}"
     );
 }
+
+#[test]
+fn a_load_no_boundary_applies_is_warned() {
+    // The user trial of 2026-12-20 deleted the follower-pressure boundary:
+    // check described the ramp as the load, and the run's forces were 0.
+    // A value on that boundary has the same effect: [load] is left unused.
+    let (code, out) = check(&[
+        "cases/paper/cylinder_confined.toml",
+        "--set",
+        "boundary[3].value=0.0",
+    ]);
+    assert_eq!(code, Some(0), "{out}");
+    assert!(out.contains("load: no boundary applies it"), "{out}");
+    let (_, out) = check(&["cases/paper/cylinder_confined.toml"]);
+    assert!(!out.contains("no boundary applies it"), "{out}");
+}

@@ -25,7 +25,8 @@ pub struct LoadedCase {
 pub(crate) fn case_error(path: &Path, key: impl Into<String>, message: impl Into<String>) -> Error {
     // A message quoting a huge value (a 10 MB string from the parser)
     // stays one readable line: values are cut where the message is built,
-    // and the whole line here as a last resort.
+    // and the whole line here as a last resort (at 1,000 characters: at
+    // 400 the rigid-body-motion message lost its remedy mid-sentence).
     let cut = |s: String, n: usize| match s.char_indices().nth(n) {
         Some((i, _)) => format!("{}… ({} characters)", &s[..i], s.chars().count()),
         None => s,
@@ -33,7 +34,7 @@ pub(crate) fn case_error(path: &Path, key: impl Into<String>, message: impl Into
     Error::Case {
         path: path.to_path_buf(),
         key: cut(key.into(), 120),
-        message: cut(message.into(), 400),
+        message: cut(message.into(), 1000),
     }
 }
 
