@@ -181,3 +181,29 @@ fn a_load_no_boundary_applies_is_warned() {
     let (_, out) = check(&["cases/paper/cylinder_confined.toml"]);
     assert!(!out.contains("no boundary applies it"), "{out}");
 }
+
+#[test]
+fn a_3d_depth_profile_outside_the_mesh_is_warned() {
+    // The user trial of 2026-12-20: depths typed in mm (z = [0, 2] on a
+    // 2 mm sample) ran with k0 ≈ 1e-15 everywhere and no word; 1D refuses
+    // the same profile.
+    let profile = |z: &str| {
+        format!("conductivity.k0R={{ profile = \"exponential\", axis = \"z\", z = {z}, values = [1e-15, 1e-13] }}")
+    };
+    let (code, out) = check(&[
+        "cases/paper/cylinder_confined.toml",
+        "--set",
+        &profile("[0.0, 2.0]"),
+    ]);
+    assert_eq!(code, Some(0), "{out}");
+    assert!(
+        out.contains("the profile's z from 0 to 2 m is not within the mesh's z from 0 to 0.002 m"),
+        "{out}"
+    );
+    let (_, out) = check(&[
+        "cases/paper/cylinder_confined.toml",
+        "--set",
+        &profile("[0.0, 2e-3]"),
+    ]);
+    assert!(!out.contains("is not within the mesh"), "{out}");
+}

@@ -608,6 +608,45 @@ pub fn case_warnings_3d(s: &Setup3d) -> Vec<String> {
         }
     }
     w.extend(unused_load);
+    // A depth profile of k0R outside the mesh: 1D refuses one outside [0, L],
+    // 3D held it constant at its end value everywhere, without a word (the
+    // user trial: z = [0, 2], the depths typed in mm).
+    let mut materials = vec![("".to_string(), &s.mixture)];
+    materials.extend(
+        s.regions
+            .iter()
+            .enumerate()
+            .map(|(i, r)| (format!("region[{i}]."), &r.mixture)),
+    );
+    for (prefix, m) in materials {
+        let (axis, z) = match &m.conductivity.k0R {
+            K0Profile::Linear { axis, z, .. } | K0Profile::Exponential { axis, z, .. } => {
+                (*axis, z.to_vec())
+            }
+            K0Profile::Table { axis, z, .. } => (*axis, z.clone()),
+            K0Profile::Constant(_) => continue,
+        };
+        let a = match axis {
+            crate::material::conductivity::Axis::X => 0,
+            crate::material::conductivity::Axis::Y => 1,
+            crate::material::conductivity::Axis::Z => 2,
+        };
+        let (first, last) = (z[0], z[z.len() - 1]);
+        let (mlo, mhi) = (lo[a], hi[a]);
+        let slack = 1e-6 * (mhi - mlo);
+        if first < mlo - slack || last > mhi + slack {
+            let name = ["x", "y", "z"][a];
+            w.push(format!(
+                "{prefix}conductivity.k0R: the profile's {name} from {} to {} m is not within the \
+                 mesh's {name} from {} to {} m, so the sample sees only part of it (or, outside \
+                 it, its end value). Coordinates are in m: 2 mm is 2e-3",
+                sig4(first),
+                sig4(last),
+                sig4(mlo),
+                sig4(mhi)
+            ));
+        }
+    }
     w
 }
 
