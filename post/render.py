@@ -62,6 +62,9 @@ def render(pvd: pathlib.Path, field: str, time: float, warp: float, out: pathlib
     plotter.add_text(f"{field} at t = {t:g} s, displacement ×{warp:g}", font_size=10)
     plotter.view_isometric()
     out.parent.mkdir(parents=True, exist_ok=True)
+    if not out.suffix:
+        # The screenshot gets .png appended: say the name it is written to.
+        out = out.with_suffix(".png")
     plotter.screenshot(str(out))
     plotter.close()
     return out

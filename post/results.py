@@ -19,7 +19,10 @@ def run_main(main) -> int:
     except OSError as e:
         name = f"{e.filename}: " if e.filename else ""
         print(f"error: {name}{e.strerror or e}", file=sys.stderr)
-    except (ValueError, KeyError, ET.ParseError) as e:
+    except KeyError as e:
+        # A bare KeyError prints only the key ('indenter.force_z').
+        print(f"error: no {e} in the results given: is this the kind of run the option expects?", file=sys.stderr)
+    except (ValueError, ET.ParseError) as e:
         print(f"error: {e}", file=sys.stderr)
     return 1
 
@@ -84,7 +87,11 @@ def sweep_runs(sweep_dir: pathlib.Path) -> dict[tuple[str, float | None], pathli
 
 def pvd_entries(pvd: pathlib.Path) -> list[tuple[float, pathlib.Path]]:
     """(time, .vtu path) of a .pvd collection."""
-    root = ET.parse(pvd).getroot()
+    try:
+        root = ET.parse(pvd).getroot()
+    except ET.ParseError as e:
+        # ElementTree's message names the line, not the file.
+        raise ValueError(f"{pvd}: not a .pvd collection (XML: {e})") from None
     out = []
     for ds in root.iter("DataSet"):
         out.append((float(ds.get("timestep")), pathlib.Path(pvd).parent / ds.get("file")))

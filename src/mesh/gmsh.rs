@@ -496,11 +496,15 @@ fn build(raw: Raw, path: &Path) -> Result<Mesh> {
         if let Some(i) = groups.iter().position(|g| g.dim == dim && g.tag == tag) {
             return i;
         }
-        let name = raw
-            .names
-            .get(&(dim, tag))
-            .cloned()
-            .unwrap_or_else(|| format!("{tag}"));
+        // Elements outside every physical group come with tag 0: named so,
+        // a message listing the groups said "it has: 0".
+        let name = raw.names.get(&(dim, tag)).cloned().unwrap_or_else(|| {
+            if tag == 0 {
+                "(no physical group)".to_string()
+            } else {
+                format!("{tag}")
+            }
+        });
         groups.push(Group { name, dim, tag });
         groups.len() - 1
     };
