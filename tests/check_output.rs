@@ -207,3 +207,21 @@ fn a_3d_depth_profile_outside_the_mesh_is_warned() {
     ]);
     assert!(!out.contains("is not within the mesh"), "{out}");
 }
+
+#[test]
+fn a_displacement_that_compacts_the_sample_is_warned() {
+    // The user trial of 2026-12-20: 1.9 m (meant as mm) on the 2 mm
+    // confined-relaxation sample said "warnings none" and the run stopped
+    // on a compaction "under the load T = 0".
+    let case = "cases/protocols/confined_relaxation.toml";
+    let (code, out) = check(&[case, "--set", "boundary[3].value=-1.9"]);
+    assert_eq!(code, Some(0), "{out}");
+    assert!(
+        out.contains("a displacement of 1.9 m along z is 95000% of the mesh's 2 mm there")
+            && out.contains("needs J ≤ 0 < φsR = 0.2"),
+        "{out}"
+    );
+    // The shipped 10% (0.2 mm) compresses it to J = 0.9: no warning.
+    let (_, out) = check(&[case]);
+    assert!(!out.contains("compacts even drained"), "{out}");
+}

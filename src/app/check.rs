@@ -564,6 +564,67 @@ pub fn case_warnings_1d(s: &Setup) -> Vec<String> {
     w
 }
 
+/// Prescribed displacements that compact the sample even drained: at
+/// their largest, (1 − φsR) of the mesh's extent along their axis or more
+/// (1D refuses u_top ≤ −(1 − φsR)·L; 3D said nothing and then stopped on a
+/// compaction "under the load T = 0", the user trial of 2026-12-20). The
+/// magnitude is tested, not its sign: pulling by as much is no sample
+/// either.
+fn compacting_displacements(s: &Setup3d) -> Vec<String> {
+    let (lo, hi) = s.mesh.bounding_box();
+    let phi = s.mixtures().iter().map(|m| m.phi_sR).fold(0.0, f64::max);
+    let t_end = s.controls.t_end;
+    let peak = |value: f64, curve: Option<usize>| {
+        (0..=200)
+            .map(|i| {
+                let t = t_end * i as f64 / 200.0;
+                (value * curve.map_or(1.0, |c| s.curves[c].value(t))).abs()
+            })
+            .fold(0.0, f64::max)
+    };
+    let mut w = Vec::new();
+    let mut test = |group: usize, axis: usize, d: f64| {
+        let extent = hi[axis] - lo[axis];
+        if extent > 0.0 && d >= (1.0 - phi) * extent {
+            w.push(format!(
+                "boundary on \"{}\": a displacement of {} along {} is {}% of the mesh's {} \
+                 there; compressing by it needs J ≤ {} < φsR = {phi} (the solid compacts even \
+                 drained). Displacements are in m: 20 µm is 20e-6",
+                s.mesh.groups[group].name,
+                si(d, "m"),
+                ["x", "y", "z"][axis],
+                sig4(100.0 * d / extent),
+                si(extent, "m"),
+                sig4((1.0 - d / extent).max(0.0))
+            ));
+        }
+    };
+    for b in &s.boundaries {
+        match b {
+            Boundary::Displacement {
+                group,
+                components,
+                value,
+                curve,
+            } => {
+                for a in (0..3).filter(|&a| components[a]) {
+                    test(*group, a, peak(value[a], *curve));
+                }
+            }
+            Boundary::Platen {
+                group,
+                axis,
+                control: PlatenControl::Displacement,
+                value,
+                curve,
+                ..
+            } => test(*group, *axis, peak(*value, *curve)),
+            _ => {}
+        }
+    }
+    w
+}
+
 /// Whether a boundary follows the case's `[load]` curve.
 fn uses_load(b: &Boundary) -> bool {
     match b {
@@ -608,6 +669,7 @@ pub fn case_warnings_3d(s: &Setup3d) -> Vec<String> {
         }
     }
     w.extend(unused_load);
+    w.extend(compacting_displacements(s));
     // A depth profile of k0R outside the mesh: 1D refuses one outside [0, L],
     // 3D held it constant at its end value everywhere, without a word (the
     // user trial: z = [0, 2], the depths typed in mm).
