@@ -62,7 +62,7 @@ pub enum Error {
     Usage { argument: String, message: String },
 
     /// The solid matrix was compacted: J ≤ φsR (MODEL §1) or J ≤ 0.
-    #[error("compaction at t = {t:.6e} s, {location}: J = {j:.6} ≤ phi_sR = {phi_sr} (the solid matrix cannot be compressed further; reduce the load or check the parameters)")]
+    #[error("compaction at t = {t:.6e} s, {location}: J = {j:.6} ≤ phi_sR = {phi_sr} (the solid matrix cannot be compressed further; reduce the load or displacement, or check the parameters)")]
     Compaction {
         t: f64,
         location: String,

@@ -42,6 +42,30 @@ fn overload_ends_with_a_compaction_named_by_element_position_and_load() {
 }
 
 #[test]
+fn a_displacement_driven_compaction_names_the_displacement_not_the_load() {
+    // The user trial of 2026-12-20: the confined-relaxation sample
+    // squeezed by 1.9 mm of its 2 mm (J = 0.05 < φsR = 0.2) stopped on a
+    // compaction "under the load T = 0.0000e0 Pa", a load the case does
+    // not have. The message names what drives it: the top's u_z.
+    let out = scratch_dir("displacement-compaction-3d");
+    let (code, err, _) = common::run_case_file(
+        std::path::Path::new("cases/protocols/confined_relaxation.toml"),
+        &out,
+        &[
+            "mesh.file=\"../../meshes/cylinder_coarse.msh\"",
+            "boundary[3].value=-1.9e-3",
+        ],
+    );
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("compaction at t = ") && err.contains("under u_z = -"),
+        "{err}"
+    );
+    assert!(err.contains("m on \"top\""), "{err}");
+    assert!(!err.contains("the load T"), "{err}");
+}
+
+#[test]
 fn a_step_cap_below_the_smallest_step_is_refused() {
     for (key, value) in [("solver.dt_max", "1e-9"), ("solver.dt_initial", "1e-300")] {
         let out = scratch_dir("dt-below-min-3d");

@@ -124,6 +124,19 @@ fn creep_matches_armstrong() {
     let bulge = worst(&rows, t, |r| r[un], |t| d.creep(f0, RAMP, t).1, "u_r(a)");
     assert!(strain.abs() < 0.01, "strain {:.3}%", 100.0 * strain);
     assert!(bulge.abs() < 0.01, "u_r(a) {:.3}%", 100.0 * bulge);
+    // The top platen is impermeable: no fluid crosses it, exactly (its rim
+    // vertices are drained by the lateral face, whose outflow they carry;
+    // `top_outflow` once reported that as the top's, 1.67e-9 m/s at 1 s),
+    // while the lateral face drains it all.
+    let (q_top, q_lat) = (
+        column(&head, "top_outflow"),
+        column(&head, "lateral.outflow"),
+    );
+    assert!(rows.iter().all(|r| r[q_top] == 0.0), "top_outflow not 0");
+    assert!(
+        rows.iter().skip(1).any(|r| r[q_lat] > 0.0),
+        "no lateral outflow"
+    );
 }
 
 /// The material keys reach the protocol: another Poisson ratio and a 10×

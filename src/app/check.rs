@@ -625,16 +625,6 @@ fn compacting_displacements(s: &Setup3d) -> Vec<String> {
     w
 }
 
-/// Whether a boundary follows the case's `[load]` curve.
-fn uses_load(b: &Boundary) -> bool {
-    match b {
-        Boundary::Traction { magnitude, .. }
-        | Boundary::FollowerPressure { magnitude, .. }
-        | Boundary::NormalFlux { magnitude, .. } => matches!(magnitude, Magnitude::Load),
-        _ => false,
-    }
-}
-
 pub fn case_warnings_3d(s: &Setup3d) -> Vec<String> {
     let (lo, hi) = s.mesh.bounding_box();
     let mut unused_load = Vec::new();
@@ -643,7 +633,7 @@ pub fn case_warnings_3d(s: &Setup3d) -> Vec<String> {
     // user trial of 2026-12-20, the follower-pressure boundary deleted).
     let t_end = s.controls.t_end;
     let loaded = (0..=200).any(|i| s.load.traction(t_end * i as f64 / 200.0) != 0.0);
-    if loaded && !s.boundaries.iter().any(uses_load) {
+    if loaded && !s.boundaries.iter().any(Boundary::follows_load) {
         unused_load.push(
             "load: no boundary applies it (a \"traction\" or \"follower-pressure\" boundary \
              without a value does): the sample is not loaded by it, and history.csv's load \

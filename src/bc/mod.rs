@@ -81,6 +81,18 @@ pub enum Boundary {
     },
 }
 
+impl Boundary {
+    /// Whether the condition follows the case's `[load]` curve.
+    pub fn follows_load(&self) -> bool {
+        match self {
+            Boundary::Traction { magnitude, .. }
+            | Boundary::FollowerPressure { magnitude, .. }
+            | Boundary::NormalFlux { magnitude, .. } => matches!(magnitude, Magnitude::Load),
+            _ => false,
+        }
+    }
+}
+
 /// What drives a rigid platen along its axis.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PlatenControl {

@@ -3,7 +3,7 @@
 #![allow(non_snake_case)]
 
 use super::element::{deformation_gradient, point_state};
-use super::problem::Problem3d;
+use super::problem::{Boundary, Problem3d};
 use crate::fe::basis::{p2_nodes, tri_p2};
 use crate::fe::geometry::gradients_at;
 use crate::fe::quadrature::tri_degree4;
@@ -15,13 +15,62 @@ pub struct Probes {
     /// ∫ N_a dA / A over group "top", per node
     top_weights: Vec<(usize, f64)>,
     pub top_area: f64,
-    /// p unknowns prescribed on "top" (their residual is the outflow)
+    /// the p unknowns that drain "top" (their residual is the outflow;
+    /// [`drained_vertices_of`])
     top_p: Vec<usize>,
     /// the corner nearest the centroid of "bottom", and an element holding it
     bottom: Option<(usize, usize, usize)>,
     /// the degree-4 points of the faces of "bottom": (the tet behind the
     /// face, the point's tet coordinates ξ, its reference dA / A)
     bottom_points: Vec<(usize, Vector3<f64>, f64)>,
+}
+
+/// The prescribed p unknowns through which fluid leaves across the faces
+/// of group `top`: those held by a pressure condition on `top` itself or
+/// on a group all of whose faces are `top`'s (a drained patch of it).
+///
+/// DESIGN: a vertex's residual is the fluid leaving the whole boundary
+/// patch around it, so a rim vertex that `top` shares with a drained
+/// lateral face carries that face's outflow. Under an impermeable top (a
+/// platen, unconfined creep) counting every prescribed vertex of `top`
+/// reported the lateral rim's outflow as the top's (1.67e-9 m/s at 1 s);
+/// no fluid crosses a face without a pressure condition, so such a top's
+/// outflow is 0.
+fn drained_vertices_of(pb: &Problem3d, top: usize) -> Vec<usize> {
+    let mesh = &pb.setup.mesh;
+    let key = |f: &crate::mesh::Face| {
+        let mut k = [f.nodes[0], f.nodes[1], f.nodes[2]];
+        k.sort_unstable();
+        k
+    };
+    let top_faces: std::collections::HashSet<[usize; 3]> = mesh
+        .faces
+        .iter()
+        .filter(|f| f.group == top)
+        .map(key)
+        .collect();
+    let mut draining = std::collections::BTreeSet::new();
+    for b in &pb.setup.boundaries {
+        if let Boundary::Pressure { group, .. } = *b {
+            let mut faces = mesh.faces.iter().filter(|f| f.group == group).peekable();
+            if group == top
+                || (faces.peek().is_some() && faces.all(|f| top_faces.contains(&key(f))))
+            {
+                draining.insert(group);
+            }
+        }
+    }
+    let mut rows = std::collections::BTreeSet::new();
+    for g in draining {
+        for node in mesh.group_nodes(g) {
+            if let Some(v) = pb.vertex_of[node] {
+                if pb.fixed()[pb.n_u + v].is_some() {
+                    rows.insert(pb.n_u + v);
+                }
+            }
+        }
+    }
+    rows.into_iter().collect()
 }
 
 impl Probes {
@@ -47,13 +96,7 @@ impl Probes {
                     }
                 }
             }
-            for node in mesh.group_nodes(top) {
-                if let Some(v) = pb.vertex_of[node] {
-                    if pb.fixed()[pb.n_u + v].is_some() {
-                        top_p.push(pb.n_u + v);
-                    }
-                }
-            }
+            top_p = drained_vertices_of(pb, top);
         }
         let top_weights = top_weights
             .into_iter()
@@ -147,7 +190,7 @@ impl Probes {
     /// Area-mean outflow velocity through "top" (m/s): the fluid leaving
     /// through the drained nodes, −Σ R_p / Δt_eff, over the area.
     pub fn top_outflow(&self, r: &[f64], dt_eff: f64) -> f64 {
-        if self.top_p.is_empty() || dt_eff <= 0.0 {
+        if self.top_area == 0.0 || dt_eff <= 0.0 {
             return f64::NAN;
         }
         -self.top_p.iter().map(|&i| r[i]).sum::<f64>() / dt_eff / self.top_area

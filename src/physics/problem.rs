@@ -89,6 +89,88 @@ impl Setup3d {
         }
     }
 
+    /// What loads the sample at time `t`, for a failure's message: the
+    /// `[load]` if a boundary follows it, and every other nonzero
+    /// prescribed traction, pressure, displacement and platen (a
+    /// compaction driven by a platen was said to happen "under the load
+    /// T = 0", the user trial of 2026-12-20).
+    pub fn drive_at(&self, t: f64) -> String {
+        let clock = crate::bc::Clock {
+            t,
+            load: &self.load,
+            curves: &self.curves,
+        };
+        let name = |g: usize| &self.mesh.groups[g].name;
+        let axis = ["x", "y", "z"];
+        let mut parts = Vec::new();
+        if self.boundaries.iter().any(Boundary::follows_load) {
+            parts.push(format!("the load T = {:.4e} Pa", self.load.traction(t)));
+        }
+        for b in &self.boundaries {
+            match *b {
+                Boundary::Traction {
+                    group,
+                    magnitude: m @ Magnitude::Value { .. },
+                    ..
+                } => parts.push(format!(
+                    "a traction of {:.4e} Pa on \"{}\"",
+                    clock.magnitude(m, 1.0),
+                    name(group)
+                )),
+                Boundary::FollowerPressure {
+                    group,
+                    magnitude: m @ Magnitude::Value { .. },
+                } => parts.push(format!(
+                    "a pressure of {:.4e} Pa on \"{}\"",
+                    clock.magnitude(m, 1.0),
+                    name(group)
+                )),
+                Boundary::Displacement {
+                    group,
+                    components,
+                    value,
+                    curve,
+                } => {
+                    for a in (0..3).filter(|&a| components[a] && value[a] != 0.0) {
+                        parts.push(format!(
+                            "u_{} = {:.4e} m on \"{}\"",
+                            axis[a],
+                            clock.scaled(value[a], curve),
+                            name(group)
+                        ));
+                    }
+                }
+                Boundary::Platen {
+                    group,
+                    axis: a,
+                    control,
+                    value,
+                    curve,
+                    ..
+                } => parts.push(match control {
+                    PlatenControl::Displacement => format!(
+                        "the platen on \"{}\" at u_{} = {:.4e} m",
+                        name(group),
+                        axis[a],
+                        clock.scaled(value, curve)
+                    ),
+                    PlatenControl::Force => format!(
+                        "the platen on \"{}\" with force_{} = {:.4e} N",
+                        name(group),
+                        axis[a],
+                        clock.scaled(value, curve)
+                    ),
+                }),
+                _ => {}
+            }
+        }
+        if parts.is_empty() {
+            "with no load or displacement applied".to_string()
+        } else {
+            format!("under {}", parts.join(", "))
+        }
+    }
+
     /// Every material of the case (one for a single-region case).
     pub fn mixtures(&self) -> Vec<&Mixture> {
         if self.regions.is_empty() {

@@ -280,9 +280,9 @@ fn lost_ellipticity(m: &crate::material::Mixture, f: &nalgebra::Matrix3<f64>) ->
 
 fn location(pb: &Problem3d, element: u64, at: &[f64; 3], qp: usize, t: f64) -> String {
     format!(
-        "element {element} at {}, quadrature point {qp}, under the load T = {:.4e} Pa",
+        "element {element} at {}, quadrature point {qp}, {}",
         super::problem::format_mm(at),
-        pb.setup.load.traction(t)
+        pb.setup.drive_at(t)
     )
 }
 
