@@ -62,18 +62,53 @@ INDENTER_RADIUS, THICKNESS = 0.75e-3, 2e-3  # m, meshes/indentation_*.msh
 SYMMETRY = 4  # the shipped indentation meshes are a quarter of the sample
 
 
-def parameters(run_dir: pathlib.Path, case_file: pathlib.Path, constant_k: bool = True) -> dict:
-    """Hm, nu, k0R, the platen's `displacement` or `force` and the ramp time
-    t0, from run_dir/summary.json's case, else from case_file. Armstrong's
-    solution needs a constant k0R (`constant_k`); Hayes's limits need none
-    (k0R is then None unless constant)."""
+def departures(case: dict, unconfined: bool) -> list[str]:
+    """Where the run's case leaves the reference solution's assumptions:
+    Armstrong's (`unconfined`) has a frictionless, impermeable platen, a
+    free, drained lateral face, Darcy flow with a constant k and a small
+    strain; Hayes's a frictionless, impermeable indenter. A modified
+    protocol was drawn against them without a word (the user trial of
+    2026-12-20, a bonded and drained platen)."""
+    out = []
+    boundaries = case.get("boundary", [])
+    for b in boundaries:
+        if b.get("kind") != "platen":
+            continue
+        if b.get("contact") == "bonded":
+            out.append(f"the platen on \"{b.get('group')}\" is bonded (the solution's is frictionless)")
+        if b.get("drained") is True:
+            out.append(f"the platen on \"{b.get('group')}\" is drained (the solution's is impermeable)")
+    if unconfined:
+        if case.get("model", {}).get("flow", "forchheimer") != "darcy":
+            out.append("the flow is Forchheimer's (the solution's is Darcy's)")
+        if case.get("conductivity", {}).get("law", "holmes-mow") != "constant":
+            out.append("the conductivity depends on the strain (the solution's is constant)")
+        lateral = [b for b in boundaries if b.get("group") == "lateral"]
+        if not any(b.get("kind") == "pressure" for b in lateral):
+            out.append("the lateral face is not drained (the solution's is)")
+        if any(b.get("kind") not in ("pressure", None) for b in lateral):
+            out.append("the lateral face is held or loaded (the solution's is free)")
+    return out
+
+
+def _case(run_dir, case_file):
+    """The run's case, from run_dir/summary.json, else case_file; and where it came from."""
     summary = pathlib.Path(run_dir) / "summary.json"
     if summary.exists():
         case, source = results.summary(run_dir).get("case"), summary
         if case is None:
             raise ValueError(f"{summary}: no `case`")
-    else:
-        case, source = tomllib.loads(pathlib.Path(case_file).read_text()), pathlib.Path(case_file)
+        return case, source
+    return tomllib.loads(pathlib.Path(case_file).read_text()), pathlib.Path(case_file)
+
+
+def parameters(run_dir: pathlib.Path, case_file: pathlib.Path, unconfined: bool = True) -> dict:
+    """Hm, nu, k0R, the platen's `displacement` or `force` and the ramp time
+    t0, from run_dir/summary.json's case, else from case_file, and where the
+    case leaves the reference's assumptions (`departures`). Armstrong's
+    solution (`unconfined`) needs a constant k0R; Hayes's limits need none
+    (k0R is then None unless constant)."""
+    case, source = _case(run_dir, case_file)
     solid = case["solid"]
     if "Hm" in solid:
         hm, nu = float(solid["Hm"]), float(solid.get("nu", 0.0))
@@ -82,7 +117,7 @@ def parameters(run_dir: pathlib.Path, case_file: pathlib.Path, constant_k: bool 
         hm = e * (1 - nu) / ((1 + nu) * (1 - 2 * nu))
     k0r = case["conductivity"]["k0R"]
     if not isinstance(k0r, (int, float)):
-        if constant_k:
+        if unconfined:
             raise ValueError(f"{source}: conductivity.k0R: Armstrong's solution needs a constant k0R")
         k0r = None
     platens = [b for b in case.get("boundary", []) if b.get("kind") == "platen"]
@@ -96,11 +131,20 @@ def parameters(run_dir: pathlib.Path, case_file: pathlib.Path, constant_k: bool 
             t0 = float(curve["t_ramp"])
         elif curve.get("kind") != "step":
             raise ValueError(f"{source}: curves.{platen['curve']}: the reference solutions here need a ramp-hold or a step")
-    out = {"Hm": hm, "nu": nu, "k0R": None if k0r is None else float(k0r), "t0": t0, "source": str(source)}
+    out = {"Hm": hm, "nu": nu, "k0R": None if k0r is None else float(k0r), "t0": t0, "source": str(source),
+           "departures": departures(case, unconfined)}
     for key in ("displacement", "force"):
         if platen.get(key) is not None:
             out[key] = float(platen[key])
     return out
+
+
+def _mark_departures(fig, p):
+    """A modified protocol says so under its figure."""
+    if p["departures"]:
+        fig.text(0.01, 0.005, "modified protocol: " + "; ".join(p["departures"]),
+                 fontsize=7, color="C3", va="bottom", wrap=True)
+        fig.subplots_adjust(bottom=0.2)
 
 
 def worst(t, value, exact):
@@ -122,7 +166,7 @@ def _axes_style(ax, t):
 
 
 def relaxation(run_dir, out, radius=RADIUS, height=HEIGHT, case_file=CASES / "unconfined_relaxation.toml", pdf=False):
-    """The relaxation figure; returns (paths, errors {name: (err, t)})."""
+    """The relaxation figure; returns (paths, errors {name: (err, t)}, departures)."""
     h = results.history(run_dir)
     p = parameters(run_dir, case_file)
     if "displacement" not in p:
@@ -162,11 +206,12 @@ def relaxation(run_dir, out, radius=RADIUS, height=HEIGHT, case_file=CASES / "un
         ax.legend(fontsize=8, loc="lower right")
     ax_f.title.set_fontsize(9)
     ax_u.title.set_fontsize(9)
-    return results.save_figure(fig, out, "unconfined_relaxation", pdf), errors
+    _mark_departures(fig, p)
+    return results.save_figure(fig, out, "unconfined_relaxation", pdf), errors, p["departures"]
 
 
 def creep(run_dir, out, radius=RADIUS, height=HEIGHT, case_file=CASES / "unconfined_creep.toml", pdf=False):
-    """The creep figure; returns (paths, errors {name: (err, t)})."""
+    """The creep figure; returns (paths, errors {name: (err, t)}, departures)."""
     h = results.history(run_dir)
     p = parameters(run_dir, case_file)
     if "force" not in p:
@@ -207,16 +252,17 @@ def creep(run_dir, out, radius=RADIUS, height=HEIGHT, case_file=CASES / "unconfi
         _axes_style(ax, t)
         ax.legend(fontsize=8, loc="lower right")
         ax.title.set_fontsize(9)
-    return results.save_figure(fig, out, "unconfined_creep", pdf), errors
+    _mark_departures(fig, p)
+    return results.save_figure(fig, out, "unconfined_creep", pdf), errors, p["departures"]
 
 
 def indentation(run_dir, out, radius=INDENTER_RADIUS, thickness=THICKNESS, symmetry=SYMMETRY,
                 case_file=CASES / "indentation.toml", pdf=False):
-    """The indentation figure; returns (paths, errors {name: (err, t)}):
+    """The indentation figure; returns (paths, errors {name: (err, t)}, departures):
     the force at the end of the ramp against Hayes's undrained limit, and
     at the last row against the drained one."""
     h = results.history(run_dir)
-    p = parameters(run_dir, case_file, constant_k=False)
+    p = parameters(run_dir, case_file, unconfined=False)
     if "displacement" not in p:
         raise ValueError(f"{p['source']}: the indentation case's indenter has no displacement")
     w = -p["displacement"]
@@ -252,7 +298,8 @@ def indentation(run_dir, out, radius=INDENTER_RADIUS, thickness=THICKNESS, symme
     ax.set_xlim(t_lo, t.max() * 1.1)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8, loc="lower left")
-    return results.save_figure(fig, out, "indentation", pdf), errors
+    _mark_departures(fig, p)
+    return results.save_figure(fig, out, "indentation", pdf), errors, p["departures"]
 
 
 def main(argv=None) -> int:
@@ -279,19 +326,25 @@ def main(argv=None) -> int:
     a = p.parse_args(argv)
     if not (a.relaxation or a.creep or a.indentation):
         p.error("give --relaxation, --creep, --indentation or several")
-    written, report = [], []
+    written, report, notes = [], [], []
     if a.relaxation:
-        paths, errors = relaxation(a.relaxation, a.out, a.radius, a.height, a.relaxation_case, a.pdf)
+        paths, errors, dep = relaxation(a.relaxation, a.out, a.radius, a.height, a.relaxation_case, a.pdf)
         written += paths
         report += [("relaxation", k, *v) for k, v in errors.items()]
+        notes += [("relaxation", "Armstrong's", d) for d in dep]
     if a.creep:
-        paths, errors = creep(a.creep, a.out, a.radius, a.height, a.creep_case, a.pdf)
+        paths, errors, dep = creep(a.creep, a.out, a.radius, a.height, a.creep_case, a.pdf)
         written += paths
         report += [("creep", k, *v) for k, v in errors.items()]
+        notes += [("creep", "Armstrong's", d) for d in dep]
     if a.indentation:
-        paths, errors = indentation(a.indentation, a.out, a.indenter_radius, a.thickness, a.symmetry,
-                                    a.indentation_case, a.pdf)
+        paths, errors, dep = indentation(a.indentation, a.out, a.indenter_radius, a.thickness, a.symmetry,
+                                         a.indentation_case, a.pdf)
         written += paths
+        notes += [("indentation", "Hayes's", d) for d in dep]
+    for case, ref, d in notes:
+        print(f"note: {case}: a modified protocol, compared with {ref} solution all the same: {d}",
+              file=sys.stderr)
     for w in written:
         print(w)
     for case, key, err, t in report:

@@ -225,3 +225,34 @@ fn a_displacement_that_compacts_the_sample_is_warned() {
     let (_, out) = check(&[case]);
     assert!(!out.contains("compacts even drained"), "{out}");
 }
+
+#[test]
+fn a_frictionless_platen_that_pulls_is_warned() {
+    // The user trial of 2026-12-20: the relaxation platen's displacement
+    // with its sign flipped pulled the disc up, a contact glued to it.
+    let case = "cases/protocols/unconfined_relaxation.toml";
+    let (code, out) = check(&[case, "--set", "boundary[0].displacement=2e-6"]);
+    assert_eq!(code, Some(0), "{out}");
+    assert!(
+        out.contains("boundary on \"top\": the frictionless platen pulls the sample (displacement 2 µm along z")
+            && out.contains("Compression is −z here"),
+        "{out}"
+    );
+    // Pushing platens (the shipped relaxation and creep cases) and a
+    // bonded one that pulls (glued: nothing to warn of) pass quietly.
+    let bonded_pull = [
+        case,
+        "--set",
+        "boundary[0].displacement=2e-6",
+        "--set",
+        "boundary[0].contact=\"bonded\"",
+    ];
+    for args in [
+        &[case][..],
+        &["cases/protocols/unconfined_creep.toml"][..],
+        &bonded_pull[..],
+    ] {
+        let (_, out) = check(args);
+        assert!(!out.contains("pulls the sample"), "{args:?}: {out}");
+    }
+}

@@ -9,7 +9,11 @@ use biphasic::material::HolmesMow;
 use common::scratch_dir;
 
 fn case(regions: &str) -> common::CaseFile {
-    let text = common::case_head_3d("meshes/bilayer_column.msh", "darcy")
+    case_with_flow("darcy", regions)
+}
+
+fn case_with_flow(flow: &str, regions: &str) -> common::CaseFile {
+    let text = common::case_head_3d("meshes/bilayer_column.msh", flow)
         + &format!(
             r#"
 [conductivity]
@@ -36,7 +40,7 @@ kind = "follower-pressure"
 {regions}"#,
             boundaries = common::confined_boundaries("sides")
         );
-    common::write_case(&format!("regions-{}", regions.len()), &text)
+    common::write_case(&format!("regions-{flow}-{}", regions.len()), &text)
 }
 
 const BONE: &str = r#"
@@ -118,4 +122,42 @@ fn every_volume_group_needs_its_region() {
     let (code, err) = check(&BONE.replace("Hm = 0.4e9", "Hm = -1.0"));
     assert_eq!(code, Some(3));
     assert!(err.contains("region[1].solid.Hm"), "{err}");
+}
+
+#[test]
+fn a_darcy_region_stays_out_of_the_mean_beta_and_the_heading_says_so() {
+    // The same material in both layers, Forchheimer in both or in the
+    // cartilage only: at t = 0 (J = 1) β is uniform where it is defined,
+    // so ⟨β⟩ must be that one value in both runs. Before, the Darcy bone
+    // (a quarter of the column) counted as β = 0: 0.75 of it.
+    let both = "\n[[region]]\ngroup = \"cartilage\"\n[[region]]\ngroup = \"bone\"\n";
+    let mixed = format!("{both}flow = \"darcy\"\n");
+    let mut beta0 = Vec::new();
+    for regions in [both, mixed.as_str()] {
+        let path = case_with_flow("forchheimer", regions);
+        let out = scratch_dir("regions-mixed-flow");
+        let set = [
+            "time.t_end=0.01",
+            "output.times=[0.01]",
+            "forchheimer.beta=\"tek\"",
+        ];
+        let (code, err, _) = common::run_case_file(&path, &out, &set);
+        assert_eq!(code, Some(0), "{err}");
+        let (head, rows) = common::read_history(&out);
+        beta0.push(rows[0][common::column(&head, "mean_beta")]);
+        let check = std::process::Command::new(env!("CARGO_BIN_EXE_biphasic"))
+            .args(["check", path.to_str().unwrap(), "--set", set[2]])
+            .output()
+            .unwrap();
+        let out = String::from_utf8_lossy(&check.stdout);
+        let mixed_heading = out.contains("3D Darcy and Darcy–Forchheimer by region case");
+        assert_eq!(mixed_heading, regions != both, "{out}");
+    }
+    // Both are the same sum of identical point values divided by the
+    // volume they cover: equal to round-off (1e-12 relative).
+    assert!(beta0[0] > 0.0, "{beta0:?}");
+    assert!(
+        (beta0[1] - beta0[0]).abs() < 1e-12 * beta0[0],
+        "⟨β⟩ at t = 0: {beta0:?}"
+    );
 }

@@ -161,6 +161,33 @@ def test_protocol_figures_and_their_errors(disc, tmp_path, capsys):
     assert "creep u_r(a): worst error vs Armstrong for t >= 1 s: +0.000%" in printed, printed
 
 
+def test_a_modified_protocol_is_marked(disc, tmp_path, capsys):
+    """A bonded, drained platen and Forchheimer flow are not Armstrong's
+    protocol: the script still draws the comparison but says so, once per
+    departure; the shipped cases have none."""
+    import json
+    import tomllib
+
+    t = np.concatenate([[0.0], np.logspace(-2, np.log10(2000.0), 30)])
+    force, bulge = disc.relaxation(1e-3, 10.0, t)
+    relax = _fake_protocol_run(tmp_path / "relaxation", "unconfined_relaxation.toml", {
+        "t": t, "top.force_z": -force, "lateral.u_n": bulge})
+    case = tomllib.loads((protocols.CASES / "unconfined_relaxation.toml").read_text())
+    assert protocols.departures(case, unconfined=True) == []
+    platen = next(b for b in case["boundary"] if b["kind"] == "platen")
+    platen.update(contact="bonded", drained=True)
+    case["model"]["flow"] = "forchheimer"
+    (relax / "summary.json").write_text(json.dumps({"status": "completed", "case": case}))
+    assert protocols.main(["--relaxation", str(relax), "-o", str(tmp_path / "fig")]) == 0
+    assert_not_blank(tmp_path / "fig" / "unconfined_relaxation.png")
+    err = capsys.readouterr().err
+    for needle in ['"top" is bonded', '"top" is drained', "Forchheimer"]:
+        assert f"note: relaxation: a modified protocol" in err and needle in err, err
+    for name in ["unconfined_creep.toml", "indentation.toml"]:
+        shipped = tomllib.loads((protocols.CASES / name).read_text())
+        assert protocols.departures(shipped, unconfined=name != "indentation.toml") == [], name
+
+
 def test_hayes_reproduces_the_rust_reference():
     # tests/common/hayes.rs: κ(0.375, ν) for the shipped indentation case,
     # the half-space limit κ = 1, and κ's exponential convergence in the

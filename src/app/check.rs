@@ -625,6 +625,63 @@ fn compacting_displacements(s: &Setup3d) -> Vec<String> {
     w
 }
 
+/// Frictionless platens that pull the sample: a contact can only push,
+/// but the model holds the face to the platen along its axis whatever the
+/// sign, so a pulling frictionless platen is a glued face that slides
+/// sideways (the user trial of 2026-12-20 ran one without a word). Away
+/// from the sample is the side of the mesh's middle the group lies on.
+fn pulling_platens(s: &Setup3d) -> Vec<String> {
+    let (lo, hi) = s.mesh.bounding_box();
+    let t_end = s.controls.t_end;
+    let mut w = Vec::new();
+    for b in &s.boundaries {
+        let Boundary::Platen {
+            group,
+            axis,
+            bonded: false,
+            control,
+            value,
+            curve,
+        } = *b
+        else {
+            continue;
+        };
+        let nodes = s.mesh.group_nodes(group);
+        if nodes.is_empty() {
+            continue;
+        }
+        let at = nodes.iter().map(|&n| s.mesh.nodes[n][axis]).sum::<f64>() / nodes.len() as f64;
+        let middle = 0.5 * (lo[axis] + hi[axis]);
+        if (at - middle).abs() <= 1e-6 * (hi[axis] - lo[axis]) {
+            continue;
+        }
+        let outward = (at - middle).signum();
+        let pull = (0..=200)
+            .map(|i| {
+                let t = t_end * i as f64 / 200.0;
+                outward * value * curve.map_or(1.0, |c| s.curves[c].value(t))
+            })
+            .fold(0.0, f64::max);
+        if pull > 0.0 {
+            let (what, unit) = match control {
+                PlatenControl::Displacement => ("displacement", "m"),
+                PlatenControl::Force => ("force", "N"),
+            };
+            let name = ["x", "y", "z"][axis];
+            w.push(format!(
+                "boundary on \"{}\": the frictionless platen pulls the sample ({what} {} along \
+                 {name}, away from it): a contact platen can only push, but the face is held to \
+                 it along {name} as if glued, while it slides freely sideways. Compression is \
+                 {}{name} here; for a glued platen say contact = \"bonded\"",
+                s.mesh.groups[group].name,
+                si(outward * pull, unit),
+                if outward > 0.0 { "−" } else { "+" }
+            ));
+        }
+    }
+    w
+}
+
 pub fn case_warnings_3d(s: &Setup3d) -> Vec<String> {
     let (lo, hi) = s.mesh.bounding_box();
     let mut unused_load = Vec::new();
@@ -660,6 +717,7 @@ pub fn case_warnings_3d(s: &Setup3d) -> Vec<String> {
     }
     w.extend(unused_load);
     w.extend(compacting_displacements(s));
+    w.extend(pulling_platens(s));
     // A depth profile of k0R outside the mesh: 1D refuses one outside [0, L],
     // 3D held it constant at its end value everywhere, without a word (the
     // user trial: z = [0, 2], the depths typed in mm).
@@ -702,11 +760,22 @@ pub fn case_warnings_3d(s: &Setup3d) -> Vec<String> {
     w
 }
 
-/// Whether the flow law in the case is Darcy (for the heading).
+/// The case's flow law, for the heading: its regions' own if they
+/// differ (a Darcy bone under Forchheimer cartilage was headed by the
+/// case's one law).
 pub fn flow_name(case: &Case) -> &'static str {
-    match case.model.flow {
+    let name = |f: &Flow| match f {
         Flow::Darcy => "Darcy",
         Flow::Forchheimer => "Darcy–Forchheimer",
+    };
+    let top = &case.model.flow;
+    let mut flows = case.region.iter().map(|r| r.flow.as_ref().unwrap_or(top));
+    match flows.next() {
+        Some(first) if flows.any(|f| name(f) != name(first)) => {
+            "Darcy and Darcy–Forchheimer by region"
+        }
+        Some(first) => name(first),
+        None => name(top),
     }
 }
 

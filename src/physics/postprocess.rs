@@ -363,13 +363,16 @@ pub fn cell_fields(pb: &Problem3d, x: &[f64]) -> crate::error::Result<CellFields
             (acc, sums)
         })
         .collect();
-    let (mut vol, mut sf, mut sb, mut any_beta) = (0.0, 0.0, 0.0, false);
+    // ⟨β⟩ is the mean over the Forchheimer regions' volume: a Darcy
+    // region has no β, and counting it as β = 0 diluted the mean by its
+    // share of the volume. ⟨f⟩ is over the whole (f = 1 under Darcy).
+    let (mut vol, mut sf, mut sb, mut vol_beta) = (0.0, 0.0, 0.0, 0.0);
     for (&e, (acc, sums)) in pb.own_elements.iter().zip(&per_element) {
         for [f, b, dv] in sums {
             sf += f;
             if !b.is_nan() {
                 sb += b;
-                any_beta = true;
+                vol_beta += dv;
             }
             vol += dv;
         }
@@ -383,12 +386,12 @@ pub fn cell_fields(pb: &Problem3d, x: &[f64]) -> crate::error::Result<CellFields
         out.cauchy[9 * e..9 * e + 9].copy_from_slice(&acc[9..18]);
     }
     if pb.world.size > 1 {
-        let mut sums = [vol, sf, sb, any_beta as u8 as f64];
+        let mut sums = [vol, sf, sb, vol_beta];
         crate::parallel::sum(&mut sums)?;
-        (vol, sf, sb, any_beta) = (sums[0], sums[1], sums[2], sums[3] > 0.0);
+        [vol, sf, sb, vol_beta] = sums;
     }
     out.mean_f = sf / vol;
-    out.mean_beta = if any_beta { Some(sb / vol) } else { None };
+    out.mean_beta = (vol_beta > 0.0).then(|| sb / vol_beta);
     Ok(out)
 }
 

@@ -411,7 +411,12 @@ pub fn run(pb: &mut Problem3d, hook: &mut OutputHook, on_step: &mut StepHook) ->
     stats.factor_seconds = linear.factor_seconds;
     stats.solve_seconds = linear.solve_seconds;
     stats.assembly_seconds = pb.assembly_seconds;
-    let darcy = matches!(pb.setup.mixture.flow, crate::material::FlowLaw::Darcy);
+    // (a region may flow by Forchheimer where the first flows by Darcy)
+    let darcy = pb
+        .setup
+        .mixtures()
+        .iter()
+        .all(|m| matches!(m.flow, crate::material::FlowLaw::Darcy));
     let (mean_f, mean_beta) = time_means(darcy, t_reached, rec.integral_f, rec.integral_beta);
     Run3d {
         history: rec.history,
