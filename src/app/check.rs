@@ -213,6 +213,14 @@ fn material(case: &Case, m: &Mixture) -> Lines {
     let c = &m.conductivity;
     let k0 = match &c.k0R {
         K0Profile::Constant(k) => format!("k0R = {k:e} m⁴/(N·s)"),
+        p @ K0Profile::PerElement { file, values, .. } => {
+            let (a, b) = p.range();
+            format!(
+                "k0R per element from {} ({} elements), from {a:e} to {b:e} m⁴/(N·s)",
+                file.display(),
+                values.iter().filter(|v| !v.is_nan()).count()
+            )
+        }
         p => {
             let (a, b) = p.range();
             format!("k0R from {a:e} to {b:e} m⁴/(N·s) along the depth profile")
@@ -734,7 +742,7 @@ pub fn case_warnings_3d(s: &Setup3d) -> Vec<String> {
                 (*axis, z.to_vec())
             }
             K0Profile::Table { axis, z, .. } => (*axis, z.clone()),
-            K0Profile::Constant(_) => continue,
+            K0Profile::Constant(_) | K0Profile::PerElement { .. } => continue,
         };
         let a = match axis {
             crate::material::conductivity::Axis::X => 0,

@@ -180,11 +180,15 @@ impl Case {
                 ),
             );
         };
+        if let Some(file) = t.get("file") {
+            return self.k0_per_element(c, t, file, range);
+        }
         for k in t.keys() {
             if !["profile", "axis", "z", "values"].contains(&k.as_str()) {
                 return c.fail(
                     &format!("{key}.{k}"),
-                    "unknown key; a profile has profile, axis, z, values",
+                    "unknown key; a profile has profile, axis, z, values (a per-element k0R: \
+                     file)",
                 );
             }
         }
@@ -724,6 +728,43 @@ impl Case {
             mixture,
             load,
             t_end,
+        })
+    }
+
+    /// `k0R = { file = "…" }`: one value per tetrahedron, read once the
+    /// mesh is (`resolve_per_element_k0`); the file is relative to the
+    /// case's folder, as the mesh is.
+    fn k0_per_element(
+        &self,
+        c: &Checker,
+        t: &toml::map::Map<String, toml::Value>,
+        file: &toml::Value,
+        range: Option<f64>,
+    ) -> Result<K0Profile> {
+        let key = "conductivity.k0R.file";
+        if let Some(other) = t.keys().find(|k| *k != "file") {
+            return c.fail(
+                &format!("conductivity.k0R.{other}"),
+                "a per-element k0R takes only file (a profile takes profile, axis, z, values)",
+            );
+        }
+        let Some(name) = file.as_str() else {
+            return c.fail(
+                key,
+                format!("{}: expected a file name in quotes", shown(file)),
+            );
+        };
+        if range.is_some() {
+            return c.fail(
+                key,
+                "a per-element k0R needs a 3D mesh; the 1D column takes a number or a depth \
+                 profile",
+            );
+        }
+        Ok(K0Profile::PerElement {
+            file: c.path.parent().unwrap_or(Path::new(".")).join(name),
+            key: format!("{}{key}", c.prefix),
+            values: Default::default(),
         })
     }
 
@@ -1382,10 +1423,18 @@ impl Case {
         let petsc_options = self.petsc_options(c, linear)?;
         let output_groups = self.output_groups(c, &mesh, &mesh_path)?;
         let probes = self.probes(c, &mesh, &mesh_path)?;
+        let mut mixture = common.mixture;
+        let mut regions = regions;
+        if regions.is_empty() {
+            resolve_per_element_k0(c, &mesh, &mut mixture, |_| true)?;
+        }
+        for (i, r) in regions.iter_mut().enumerate() {
+            resolve_per_element_k0(c, &mesh, &mut r.mixture, |e| tet_region[e] == i)?;
+        }
         Ok(Setup3d {
             mixture: match regions.first() {
                 Some(r) => r.mixture.clone(),
-                None => common.mixture,
+                None => mixture,
             },
             regions,
             tet_region,
@@ -1561,4 +1610,117 @@ fn table_curve(
     Ok(LoadCurve::Table {
         points: points.iter().map(|p| (p[0], p[1])).collect(),
     })
+}
+
+/// Fill a per-element k0R's values from its file: rows `tag, k0R` (comma-
+/// or blank-separated; a header row and `#` comments are skipped), where
+/// `tag` is the gmsh tag of a tetrahedron and k0R > 0 (m⁴/(N·s)). Every
+/// element `uses(e)` must have a value; rows for the mesh's other
+/// tetrahedra (another region's) are allowed; a tag that is no
+/// tetrahedron of the mesh, or a repeated one, is an error naming the line.
+fn resolve_per_element_k0(
+    c: &Checker,
+    mesh: &crate::mesh::Mesh,
+    mixture: &mut Mixture,
+    uses: impl Fn(usize) -> bool,
+) -> Result<()> {
+    let K0Profile::PerElement { file, key, values } = &mut mixture.conductivity.k0R else {
+        return Ok(());
+    };
+    let key = key.clone();
+    let fail = |message: String| -> Result<()> { Err(case_error(c.path, key.clone(), message)) };
+    let text = match std::fs::read(&*file) {
+        Ok(bytes) => String::from_utf8_lossy(&bytes).into_owned(),
+        Err(e) => {
+            let tried = std::path::absolute(&*file).unwrap_or(file.clone());
+            return fail(format!(
+                "{}: {} (relative to the case file's folder)",
+                tried.display(),
+                if e.kind() == std::io::ErrorKind::NotFound {
+                    "no such file".to_string()
+                } else {
+                    e.to_string()
+                }
+            ));
+        }
+    };
+    let index: std::collections::HashMap<u64, usize> = mesh
+        .tet_ids
+        .iter()
+        .enumerate()
+        .map(|(e, &id)| (id, e))
+        .collect();
+    let shown_file = file.display().to_string();
+    let mut out = vec![f64::NAN; mesh.tets.len()];
+    let mut first_row = true;
+    for (n, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let at = format!("{shown_file}, line {}", n + 1);
+        let fields: Vec<&str> = line
+            .split(|ch: char| ch == ',' || ch.is_whitespace())
+            .filter(|f| !f.is_empty())
+            .collect();
+        // A first row that does not start with a number is the header.
+        let header = first_row && fields.first().is_some_and(|f| f.parse::<f64>().is_err());
+        first_row = false;
+        if header {
+            continue;
+        }
+        if fields.len() != 2 {
+            return fail(format!(
+                "{at}: {} fields in {line:?}; a row is: element tag, k0R",
+                fields.len()
+            ));
+        }
+        let Ok(tag) = fields[0].parse::<u64>() else {
+            return fail(format!(
+                "{at}: the element tag {:?} is not a whole number",
+                fields[0]
+            ));
+        };
+        let k = match fields[1].parse::<f64>() {
+            Ok(k) if k.is_finite() && k > 0.0 => k,
+            _ => {
+                return fail(format!(
+                    "{at}: k0R {:?} of element {tag} must be a number > 0 (m⁴/(N·s))",
+                    fields[1]
+                ))
+            }
+        };
+        let Some(&e) = index.get(&tag) else {
+            return fail(format!(
+                "{at}: element {tag} is not a tetrahedron of the mesh (a mesh made again \
+                 renumbers its elements: write the file from this one)"
+            ));
+        };
+        if !out[e].is_nan() {
+            return fail(format!("{at}: element {tag} has a value already"));
+        }
+        out[e] = k;
+    }
+    let used = (0..mesh.tets.len()).filter(|&e| uses(e)).count();
+    let missing: Vec<u64> = (0..mesh.tets.len())
+        .filter(|&e| uses(e) && out[e].is_nan())
+        .map(|e| mesh.tet_ids[e])
+        .collect();
+    if !missing.is_empty() {
+        let first: Vec<String> = missing.iter().take(5).map(|t| t.to_string()).collect();
+        return fail(format!(
+            "{shown_file}: {} of the {used} tetrahedra it is for have no value (elements {}{})",
+            missing.len(),
+            first.join(", "),
+            if missing.len() > 5 { ", …" } else { "" }
+        ));
+    }
+    // Another region's values are not this material's.
+    for (e, v) in out.iter_mut().enumerate() {
+        if !uses(e) {
+            *v = f64::NAN;
+        }
+    }
+    *values = std::sync::Arc::new(out);
+    Ok(())
 }

@@ -47,12 +47,35 @@ pub enum K0Profile {
         z: Vec<f64>,
         values: Vec<f64>,
     },
+    /// One value per tetrahedron of a 3D mesh (MODEL §4), read from `file`
+    /// (rows `element tag, k0R`) once the mesh is: `values[e]` for the
+    /// mesh's element `e`, NaN for the elements of other regions. `key`
+    /// is the case key that names the file, for messages.
+    PerElement {
+        file: std::path::PathBuf,
+        key: String,
+        #[serde(skip)]
+        values: std::sync::Arc<Vec<f64>>,
+    },
 }
 
 impl K0Profile {
-    /// `k0R` at the reference position `X` (m).
+    /// `k0R` in element `e` of the mesh, at the reference position `X` (m).
+    #[inline]
+    pub fn at_element(&self, e: usize, X: &Vector3<f64>) -> f64 {
+        match self {
+            K0Profile::PerElement { values, .. } => values[e],
+            _ => self.at(X),
+        }
+    }
+
+    /// `k0R` at the reference position `X` (m), for a profile of the
+    /// position (the 1D column's; setup refuses a per-element k0R there).
     pub fn at(&self, X: &Vector3<f64>) -> f64 {
         match self {
+            K0Profile::PerElement { .. } => {
+                unreachable!("a per-element k0R is evaluated by element (at_element)")
+            }
             K0Profile::Constant(k) => *k,
             K0Profile::Linear { axis, z, values } => {
                 let t = unit_coordinate(X[axis.index()], z[0], z[1]);
@@ -86,6 +109,9 @@ impl K0Profile {
                 values.to_vec()
             }
             K0Profile::Table { values, .. } => values.clone(),
+            K0Profile::PerElement { values, .. } => {
+                values.iter().copied().filter(|v| !v.is_nan()).collect()
+            }
         };
         v.iter()
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {

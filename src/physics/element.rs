@@ -69,7 +69,7 @@ pub fn point_state(
     F: Matrix3<f64>,
     H: &Vector3<f64>,
     p: f64,
-    X: &Vector3<f64>,
+    k0R: f64,
     which: FluxDerivatives,
 ) -> Result<PointState, f64> {
     let J = F.determinant();
@@ -78,7 +78,6 @@ pub fn point_state(
     }
     let kin = Kinematics::new(F).ok_or(J)?;
     let solid = mixture.solid.evaluate(&kin);
-    let k0R = mixture.conductivity.k0R.at(X);
     let flux = mixture.flux_with(&kin, H, k0R, which);
     // P = −J p F⁻ᵀ + F S [35]
     let P = kin.F_inv.transpose() * (-J * p) + kin.F * solid.S;
@@ -118,7 +117,8 @@ impl Tangent {
 }
 
 /// `(R_e, K_e)` of one element; `K_e` unless `tangent` is `Tangent::None`.
-/// `Err((qp, J))` when a quadrature point is compacted or inverted.
+/// `Err((qp, J))` when a quadrature point is compacted or inverted. (A
+/// per-element k0R is element 0's: the tests' single elements.)
 #[allow(clippy::too_many_arguments)]
 pub fn kernel(
     mixture: &Mixture,
@@ -135,6 +135,7 @@ pub fn kernel(
     history_volumes(geometry, u_n, u_nm1, history, &mut j_hist);
     let r = kernel_into(
         mixture,
+        0,
         geometry,
         u,
         p,
@@ -176,6 +177,7 @@ pub fn history_volumes(
 #[allow(clippy::too_many_arguments)]
 pub fn kernel_into(
     mixture: &Mixture,
+    element: usize,
     geometry: &ElementGeometry,
     u: &[Vector3<f64>; 10],
     p: &[f64; 4],
@@ -200,8 +202,9 @@ pub fn kernel_into(
         let F = deformation_gradient(u, &g.grad_u);
         let H = (0..4).fold(Vector3::zeros(), |s, b| s + g.grad_p[b] * p[b]);
         let pq = (0..4).map(|b| g.n_p[b] * p[b]).sum::<f64>();
-        let s = point_state(mixture, F, &H, pq, &g.x, tangent.flux_derivatives())
-            .map_err(|j| (q, j))?;
+        let k0R = mixture.conductivity.k0R.at_element(element, &g.x);
+        let s =
+            point_state(mixture, F, &H, pq, k0R, tangent.flux_derivatives()).map_err(|j| (q, j))?;
         let J = s.kin.J;
         let dv = g.dv;
 

@@ -331,7 +331,8 @@ pub fn cell_fields(pb: &Problem3d, x: &[f64]) -> crate::error::Result<CellFields
                 let H = (0..4).fold(Vector3::zeros(), |s, b| s + qp.grad_p[b] * p[b]);
                 let pq: f64 = (0..4).map(|b| qp.n_p[b] * p[b]).sum();
                 let w = qp.dv / ve;
-                match point_state(m, F, &H, pq, &qp.x, FluxDerivatives::None) {
+                let k0R = m.conductivity.k0R.at_element(e, &qp.x);
+                match point_state(m, F, &H, pq, k0R, FluxDerivatives::None) {
                     Ok(s) => {
                         let J = s.kin.J;
                         let c = m.conductivity.scalars(J, s.k0R);

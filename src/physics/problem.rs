@@ -682,6 +682,7 @@ impl Problem3d {
                 let nq = this.history_stride;
                 kernel_into(
                     this.setup.mixture_of(e),
+                    e,
                     this.geometry.element(mesh, e, g),
                     &u,
                     &p,
