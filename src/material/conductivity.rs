@@ -24,8 +24,9 @@ impl Axis {
 }
 
 /// Referential conductivity `k0R` (m⁴/(N·s)) as a function of the reference
-/// position: constant, or a profile along one axis. Outside the given
-/// coordinate range every profile holds its end value (no extrapolation).
+/// position: constant, a profile along one axis, or one value per element
+/// (MODEL §4). Outside the given coordinate range every profile holds its
+/// end value (no extrapolation).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub enum K0Profile {
     Constant(f64),
