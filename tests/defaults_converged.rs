@@ -143,3 +143,45 @@ fn every_profile_column_is_right_at_defaults() {
         );
     }
 }
+
+#[test]
+fn early_output_times_are_right_at_defaults() {
+    // A log time axis from 1e-4 s, relative to the values themselves (no
+    // floors: u_top is 3.7e-12 m at 1e-4 s). The reference is the
+    // converged column stepped by quarter decades from 1e-10 s, so that
+    // no step of it starts the ramp with one long step. Before the strain
+    // tolerance followed the load's response (ColumnOde::strain_atol), the
+    // first step (1e-4 s) was accepted as it was: u_top 1.2% and the
+    // outflow 3.3% off, at any rtol. Measured after: ≤ 4.4e-4 up to 1e-3 s;
+    // from 1e-2 s on the grid's own error (161 against 2401 nodes)
+    // dominates, ≤ 7.1e-4. The bar, 2e-3, is 6× below the old first row's.
+    let times = "[1e-4,3e-4,1e-3,1e-2,0.1,1.0]";
+    let dense: Vec<String> = (0..=40)
+        .map(|i| format!("{:e}", 10f64.powf(-10.0 + 0.25 * i as f64)))
+        .chain(["3e-4".into(), "1e-2".into(), "0.1".into(), "1.0".into()])
+        .collect();
+    let dense = format!("[{}]", dense.join(","));
+    for (flow, beta) in [("forchheimer", "tek"), ("darcy", "tek")] {
+        let base = [("model.flow", flow), ("forchheimer.beta", beta)];
+        let mut d_set = base.to_vec();
+        d_set.push(("output.times", times));
+        let d = run_ok(&paper_setup(&d_set));
+        let mut r_set: Vec<_> = base.iter().chain(CONVERGED.iter()).copied().collect();
+        r_set.push(("output.times", dense.as_str()));
+        let r = run_ok(&paper_setup(&r_set));
+        for t in [1e-4, 3e-4, 1e-3, 1e-2, 0.1, 1.0] {
+            let (a, b) = (at(&d.history, t), at(&r.history, t));
+            for (name, va, vb) in [
+                ("u_top", a.top_displacement, b.top_displacement),
+                ("outflow", a.top_outflow, b.top_outflow),
+            ] {
+                let e = (va - vb).abs() / vb.abs();
+                println!("{flow} t = {t:e}: {name} {e:.1e}");
+                assert!(
+                    e < 2e-3,
+                    "{flow}: {name} at t = {t:e} s off by {e:.2e} ({va:e} against {vb:e})"
+                );
+            }
+        }
+    }
+}

@@ -603,6 +603,8 @@ pub(crate) struct ColumnOde<'a> {
     trial_p_max: f64,
     peak_q: f64,
     trial_q_max: f64,
+    /// the largest drained strain of the load so far (see `strain_atol`)
+    peak_strain: f64,
 }
 
 impl<'a> ColumnOde<'a> {
@@ -621,7 +623,32 @@ impl<'a> ColumnOde<'a> {
             trial_p_max: 0.0,
             peak_q: 0.0,
             trial_q_max: 0.0,
+            peak_strain: 0.0,
         }
+    }
+
+    /// The strain tolerance `atol`, or 10 rtol of the largest drained
+    /// strain the load has asked for so far if that is smaller.
+    ///
+    /// DESIGN: early in a ramp the whole response is far below `atol`: at
+    /// t = 1e-4 s the paper's column (1 Pa of the load) strains its top
+    /// micrometres by ~2.5e-6, so an atol of 1e-8 is 0.4% of it, and the
+    /// first step (1e-4 s) was accepted at once with u_top 1.2% and the
+    /// outflow 3.3% off a converged run, at any rtol. The drained strain
+    /// of the load is the scale of the response, and its running peak
+    /// (not the current value, so an unloading ends relative to what was
+    /// reached) keeps atol meaningful; once it exceeds atol/rtol (here
+    /// after ~0.04 s) nothing changes. The floor keeps a weight > 0 before
+    /// any load.
+    fn strain_atol(&mut self, t: f64, o: &Options) -> f64 {
+        let drained = match &self.model.top {
+            TopLoad::Traction(_) => self.model.top_j(t).map_or(0.0, |j| (1.0 - j).abs()),
+            TopLoad::Displacement(u) => (u.traction(t) / self.model.length()).abs(),
+        };
+        self.peak_strain = self.peak_strain.max(drained);
+        o.atol
+            .min(RESPONSE_RTOL * o.rtol * self.peak_strain)
+            .max(ATOL_FLOOR * o.atol)
     }
 }
 
@@ -725,12 +752,13 @@ impl StiffProblem for ColumnOde<'_> {
             .iter()
             .fold(0.0f64, |m, &p| m.max((p - load).abs()));
         self.trial_p_max = p_now;
-        let p_weight = o.atol * solid.hm() + o.rtol * p_now.max(0.01 * self.peak_p);
+        let atol = self.strain_atol(t, o);
+        let p_weight = atol * solid.hm() + o.rtol * p_now.max(0.01 * self.peak_p);
         for (i, w) in w.iter_mut().enumerate() {
-            let strain = o.atol + o.rtol * y0[i].abs().max(y1[i].abs());
+            let strain = atol + o.rtol * y0[i].abs().max(y1[i].abs());
             *w = strain.min(p_weight / self.dP[i].abs().max(f64::MIN_POSITIVE));
         }
-        self.outflow_weight(o, w);
+        self.outflow_weight(o, atol, w);
     }
 }
 
@@ -772,7 +800,7 @@ impl ColumnOde<'_> {
     /// tested before any flux was seen). Chosen with `bench` at dense output
     /// times: 30, 100 and 300 leave every profile column within 1.4e-3;
     /// 100 costs the study 1.5% fewer instructions than 30, 300 another 0.5%.
-    fn outflow_weight(&mut self, o: &Options, w: &mut [f64]) {
+    fn outflow_weight(&mut self, o: &Options, atol: f64, w: &mut [f64]) {
         let n = w.len();
         // Under displacement control (J has no entry beyond the unknowns)
         // the outflow is prescribed.
@@ -791,10 +819,18 @@ impl ColumnOde<'_> {
             let dq = (q.dQ_dJ * face.wl - q.dQ_dH * self.dP[n - 1] * face.inv_d).abs();
             let allowed = OUTFLOW_TOLERANCE * o.rtol * q.Q.abs().max(0.01 * self.peak_q)
                 / dq.max(f64::MIN_POSITIVE);
-            w[n - 1] = w[n - 1].min(allowed.max(1e-3 * o.atol));
+            w[n - 1] = w[n - 1].min(allowed.max(1e-3 * atol));
         }
     }
 }
+
+/// The smallest strain tolerance, in units of `atol`, and its share of
+/// the load's drained strain, in units of `rtol` (see
+/// `ColumnOde::strain_atol`). 10 rtol: the paper's study takes 7% more
+/// steps (1,739 against 1,622) and its early rows are within 4.4e-4 of a
+/// converged run; rtol itself took 24% more for 1.7e-4, 3 rtol 14%.
+const ATOL_FLOOR: f64 = 1e-4;
+const RESPONSE_RTOL: f64 = 10.0;
 
 /// The outflow's local error tolerance in units of rtol (see
 /// [`ColumnOde::outflow_weight`]).
