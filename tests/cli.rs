@@ -286,6 +286,10 @@ fn an_out_that_is_a_file_is_named_and_t_end_is_reached() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
     assert!(summary.contains("\"t_reached\": 100.0"), "{summary}");
+    // Once: the summary's own field and the figures' both wrote it, and a
+    // strict JSON reader refuses a repeated key (the user trial of
+    // 2026-12-20).
+    assert_eq!(summary.matches("\"t_reached\"").count(), 1, "{summary}");
 }
 
 /// `bench-3d --flow` runs that model alone, `-v` reports every step as it

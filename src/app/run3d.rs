@@ -337,7 +337,6 @@ pub fn run(
         status: io::status_of(run.failure.as_ref()),
         error: run.failure.as_ref().map(|e| e.to_string()),
         t_end,
-        t_reached: run.history.last().map_or(0.0, |r| r.row.t),
         figures: io::Figures::of_3d(&run),
         steps: run.stats.steps,
         rejected_steps: run.stats.rejected_steps,

@@ -214,16 +214,25 @@ impl Figures {
         Figures {
             mean_f,
             mean_beta,
+            // the value of largest magnitude, with its sign: under
+            // inflow (tension) the largest signed value was the t = 0
+            // row's 0 in 3D and the smallest inflow in 1D
             top_outflow_peak: history
                 .iter()
                 .map(|r| r.top_outflow)
                 .filter(|v| v.is_finite())
-                .fold(f64::NEG_INFINITY, f64::max),
+                .fold(f64::NAN, |m: f64, v| {
+                    if m.is_nan() || v.abs() > m.abs() {
+                        v
+                    } else {
+                        m
+                    }
+                }),
             top_displacement_end: end(|r| r.top_displacement),
             j_bottom_end: end(|r| r.j_bottom),
             psc_bottom_end: end(|r| r.psc_bottom),
             p_bottom_end: end(|r| r.p_bottom),
-            t_reached: end(|r| r.t),
+            t_reached: last.map_or(0.0, |r| r.t),
         }
     }
 }
@@ -253,7 +262,6 @@ pub fn write_run<C: serde::Serialize>(
         status: status_of(run.failure.as_ref()),
         error: run.failure.as_ref().map(|e| e.to_string()),
         t_end,
-        t_reached: run.history.last().map_or(0.0, |r| r.t),
         figures: Figures::of(run),
         steps: run.stats.steps,
         rejected_steps: run.stats.rejected_steps,
@@ -263,4 +271,38 @@ pub fn write_run<C: serde::Serialize>(
         case,
     };
     write_summary(dir, &summary)
+}
+
+#[cfg(test)]
+mod figure_tests {
+    use super::Figures;
+    use crate::confined1d::HistoryRow;
+
+    fn with_outflow(t: f64, q: f64) -> HistoryRow {
+        HistoryRow {
+            t,
+            load: 0.0,
+            top_displacement: 0.0,
+            top_outflow: q,
+            psc_bottom: 0.0,
+            j_bottom: 1.0,
+            p_bottom: 0.0,
+            mean_f: 1.0,
+            mean_beta: None,
+        }
+    }
+
+    #[test]
+    fn the_outflow_peak_is_the_largest_in_magnitude_with_its_sign() {
+        // Inflow (a column pulled): the t = 0 row's 0 was the "peak".
+        let inflow = [(0.0, 0.0), (1.0, -2e-9), (2.0, -5e-9), (3.0, -1e-9)];
+        let rows: Vec<_> = inflow.iter().map(|&(t, q)| with_outflow(t, q)).collect();
+        let f = Figures::of_history(1.0, None, &rows);
+        assert_eq!(f.top_outflow_peak, -5e-9);
+        assert_eq!(f.t_reached, 3.0);
+        let outflow = [(0.0, f64::NAN), (1.0, 3e-9), (2.0, -1e-9)];
+        let rows: Vec<_> = outflow.iter().map(|&(t, q)| with_outflow(t, q)).collect();
+        assert_eq!(Figures::of_history(1.0, None, &rows).top_outflow_peak, 3e-9);
+        assert!(Figures::none().top_outflow_peak.is_nan() && Figures::none().t_reached == 0.0);
+    }
 }

@@ -155,8 +155,7 @@ pub struct Summary<'a, C: serde::Serialize> {
     pub status: &'a str,
     pub error: Option<String>,
     pub t_end: f64,
-    /// the last time reached (= t_end when completed)
-    pub t_reached: f64,
+    /// with `t_reached`, the last time reached (= t_end when completed)
     #[serde(flatten)]
     pub figures: Figures,
     pub steps: usize,
