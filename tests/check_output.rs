@@ -1,6 +1,7 @@
 //! `biphasic check` speaks the user's language (issue 9, item 8): names,
 //! units and groups by name, no Rust debug values, and a warning for the
 //! magnitudes that usually mean a unit mistake.
+mod common;
 
 fn check(args: &[&str]) -> (Option<i32>, String) {
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_biphasic"))
@@ -255,4 +256,46 @@ fn a_frictionless_platen_that_pulls_is_warned() {
         let (_, out) = check(args);
         assert!(!out.contains("pulls the sample"), "{args:?}: {out}");
     }
+}
+
+#[test]
+fn a_mesh_without_top_and_bottom_groups_leaves_the_1d_columns_empty_and_says_so() {
+    // The user trial of 2026-12-20: groups named "cap" and "base" gave a
+    // top_displacement of 0 on every row, and check said nothing.
+    let dir = common::scratch_dir("no-top-bottom");
+    let mesh = std::fs::read_to_string("meshes/cylinder_coarse.msh")
+        .unwrap()
+        .replacen("2 2 \"top\"", "2 2 \"cap\"", 1)
+        .replacen("2 3 \"bottom\"", "2 3 \"base\"", 1);
+    std::fs::write(dir.join("renamed.msh"), mesh).unwrap();
+    let case = std::fs::read_to_string("cases/paper/cylinder_confined.toml")
+        .unwrap()
+        .replace("../../meshes/cylinder_graded.msh", "renamed.msh")
+        .replace("group = \"top\"", "group = \"cap\"")
+        .replace("group = \"bottom\"", "group = \"base\"");
+    let path = dir.join("case.toml");
+    std::fs::write(&path, case).unwrap();
+    let (code, out) = check(&[path.to_str().unwrap()]);
+    assert_eq!(code, Some(0), "{out}");
+    assert!(
+        out.contains("no surface group named \"top\" or \"bottom\"")
+            && out.contains("top_displacement, top_outflow, psc_bottom"),
+        "{out}"
+    );
+    let run = dir.join("run");
+    let (code, err, _) =
+        common::run_case_file(&path, &run, &["time.t_end=1.0", "output.times=[1.0]"]);
+    assert_eq!(code, Some(0), "{err}");
+    let (head, rows) = common::read_history(&run);
+    let (u, q) = (
+        common::column(&head, "top_displacement"),
+        common::column(&head, "top_outflow"),
+    );
+    assert!(
+        rows.iter().all(|r| r[u].is_nan() && r[q].is_nan()),
+        "not empty"
+    );
+    // The group's own columns carry it.
+    let cap = common::column(&head, "cap.u_z");
+    assert!(rows.last().unwrap()[cap] < 0.0);
 }

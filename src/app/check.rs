@@ -726,6 +726,31 @@ pub fn case_warnings_3d(s: &Setup3d) -> Vec<String> {
     w.extend(unused_load);
     w.extend(compacting_displacements(s));
     w.extend(pulling_platens(s));
+    // The 1D-comparable columns need groups of these names (the user
+    // trial of 2026-12-20: "cap" and "base" gave a top_displacement of 0).
+    let missing: Vec<&str> = ["top", "bottom"]
+        .into_iter()
+        .filter(|g| s.mesh.group(g, 2).is_none())
+        .collect();
+    if !missing.is_empty() {
+        w.push(format!(
+            "mesh: no surface group named {}: history.csv's 1D columns ({}) report on groups \
+             named \"top\" and \"bottom\" and stay empty; the <group>.* columns report on every \
+             group",
+            missing
+                .iter()
+                .map(|g| format!("\"{g}\""))
+                .collect::<Vec<_>>()
+                .join(" or "),
+            if missing.len() == 2 {
+                "top_displacement, top_outflow, psc_bottom, j_bottom, p_bottom"
+            } else if missing[0] == "top" {
+                "top_displacement, top_outflow"
+            } else {
+                "psc_bottom, j_bottom, p_bottom"
+            }
+        ));
+    }
     // A depth profile of k0R outside the mesh: 1D refuses one outside [0, L],
     // 3D held it constant at its end value everywhere, without a word (the
     // user trial: z = [0, 2], the depths typed in mm).

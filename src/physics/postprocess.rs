@@ -179,8 +179,12 @@ impl Probes {
         }
     }
 
-    /// Area-mean u_z over "top" (m).
+    /// Area-mean u_z over "top" (m); NaN (an empty field) without a
+    /// "top" group: it read 0 on every row, a displacement that was none.
     pub fn top_displacement(&self, x: &[f64]) -> f64 {
+        if self.top_area == 0.0 {
+            return f64::NAN;
+        }
         self.top_weights
             .iter()
             .map(|&(n, w)| w * x[3 * n + 2])
