@@ -161,3 +161,62 @@ fn a_darcy_region_stays_out_of_the_mean_beta_and_the_heading_says_so() {
         "⟨β⟩ at t = 0: {beta0:?}"
     );
 }
+
+#[test]
+fn what_every_region_sets_for_itself_is_not_swept_or_set_in_silence() {
+    // The user trial of 2026-12-20: both regions with their own
+    // conductivity, `sweep --k0r 1e-13,1e-15` gave two identical rows
+    // labelled by the two values, and `--set conductivity.k0R` changed
+    // nothing while check said "warnings none".
+    let both_own = BONE.replacen(
+        "[[region]]\ngroup = \"cartilage\"\n",
+        "[[region]]\ngroup = \"cartilage\"\nconductivity = { law = \"constant\", k0R = 1e-13 }\n",
+        1,
+    );
+    let path = case(&both_own);
+    let out = scratch_dir("regions-sweep-same");
+    let (code, err, _) = common::run_cli(&[
+        "sweep",
+        path.to_str().unwrap(),
+        "--beta",
+        "darcy",
+        "--k0r",
+        "1e-13,1e-15",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("darcy at k0R = 1e-13 and darcy at k0R = 1e-15 have the same materials")
+            && err.contains("conductivity.k0R: every [[region]] sets its own conductivity"),
+        "{err}"
+    );
+    assert!(!out.join("sweep.csv").exists(), "nothing run");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_biphasic"))
+        .args([
+            "check",
+            path.to_str().unwrap(),
+            "--set",
+            "conductivity.k0R=1e-10",
+        ])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("conductivity.k0R: every [[region]] sets its own conductivity"),
+        "{stdout}"
+    );
+    // With the bone alone setting its own, the top-level k0R is the
+    // cartilage's: swept and set without a warning.
+    let path = case(BONE);
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_biphasic"))
+        .args([
+            "check",
+            path.to_str().unwrap(),
+            "--set",
+            "conductivity.k0R=1e-10",
+        ])
+        .output()
+        .unwrap();
+    assert!(!String::from_utf8_lossy(&o.stdout).contains("every [[region]]"));
+}

@@ -820,11 +820,9 @@ pub fn command(path: &Path, set: &[(String, String)]) -> Result<()> {
     let (model, lines, warnings) = if loaded.case.model.kind == case::ModelKind::ThreeD {
         let s = loaded.case.setup_3d(path)?;
         let lines = check::describe_3d(&loaded, &s);
-        (
-            format!("3D {flow} case"),
-            lines,
-            check::case_warnings_3d(&s),
-        )
+        let mut warnings = loaded.unused_overrides();
+        warnings.extend(check::case_warnings_3d(&s));
+        (format!("3D {flow} case"), lines, warnings)
     } else {
         let s = crate::app::run::setup_of(&loaded)?;
         let lines = check::describe_1d(&loaded, &s);

@@ -140,7 +140,11 @@ pub fn run(
     out: &Path,
     report: &mut Reporter,
 ) -> Result<Run3d> {
-    for w in crate::app::check::case_warnings_3d(&setup) {
+    let unused = loaded.unused_overrides();
+    for w in unused
+        .iter()
+        .chain(&crate::app::check::case_warnings_3d(&setup))
+    {
         report.line(format!("warning: {w}"));
     }
     let mut pb = Problem3d::new(setup)?;

@@ -177,6 +177,56 @@ pub fn sweep_1d(
 /// 3D runs one after another, each with every thread (issue 9, item 7).
 /// Every run is validated against its mesh before the first starts; a
 /// signal ends the run it is on (written as interrupted) and the sweep.
+/// Two runs of a sweep with the same materials would give the same
+/// results under two labels: every `[[region]]` sets its own value of
+/// what the sweep varies (the user trial of 2026-12-20: `--k0r
+/// 1e-13,1e-15` gave two identical rows labelled by the two values).
+fn same_material_refused(
+    prepared: &[(
+        String,
+        Option<f64>,
+        LoadedCase,
+        Option<crate::physics::Setup3d>,
+    )],
+    runs: &[(String, Option<f64>)],
+) -> Result<()> {
+    let materials = |s: &crate::physics::Setup3d| -> Vec<crate::material::Mixture> {
+        s.mixtures().into_iter().cloned().collect()
+    };
+    for (i, a) in prepared.iter().enumerate() {
+        for (j, b) in prepared.iter().enumerate().skip(i + 1) {
+            let (Some(sa), Some(sb)) = (&a.3, &b.3) else {
+                continue;
+            };
+            if materials(sa) != materials(sb) {
+                continue;
+            }
+            let name = |(law, k): &(String, Option<f64>)| {
+                k.map_or(law.clone(), |k| format!("{law} at k0R = {k:e}"))
+            };
+            let why: Vec<String> = ["model.flow", "forchheimer.beta", "conductivity.k0R"]
+                .iter()
+                .filter_map(|k| a.2.case.unused_by_regions(k))
+                .collect();
+            return Err(Error::Usage {
+                argument: "--beta/--k0r".into(),
+                message: format!(
+                    "the runs {} and {} have the same materials, so the sweep would report one \
+                     result under two labels{}",
+                    name(&runs[i]),
+                    name(&runs[j]),
+                    if why.is_empty() {
+                        String::new()
+                    } else {
+                        format!(": {}", why.join("; "))
+                    }
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
 pub fn sweep_3d(
     path: &Path,
     runs: &[(String, Option<f64>)],
@@ -199,10 +249,12 @@ pub fn sweep_3d(
             let loaded = LoadedCase {
                 path: path.to_path_buf(),
                 case: c,
+                overrides: Vec::new(),
             };
             Ok((law.clone(), k0, loaded, Some(s)))
         })
         .collect::<Result<_>>()?;
+    same_material_refused(&prepared, runs)?;
     let _claim = crate::io::claim_output(out)?;
     let mut outcomes = Vec::new();
     let count = prepared.len();

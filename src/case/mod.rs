@@ -20,6 +20,18 @@ use std::path::{Path, PathBuf};
 pub struct LoadedCase {
     pub path: PathBuf,
     pub case: Case,
+    /// the keys `--set` overrode (for warnings about ones not used)
+    pub overrides: Vec<String>,
+}
+
+impl LoadedCase {
+    /// The overrides that do nothing in this case ([`Case::unused_by_regions`]).
+    pub fn unused_overrides(&self) -> Vec<String> {
+        self.overrides
+            .iter()
+            .filter_map(|k| self.case.unused_by_regions(k))
+            .collect()
+    }
 }
 
 pub(crate) fn case_error(path: &Path, key: impl Into<String>, message: impl Into<String>) -> Error {
@@ -264,7 +276,47 @@ pub fn load(path: &Path, overrides: &[(String, String)]) -> Result<LoadedCase> {
     Ok(LoadedCase {
         path: path.to_path_buf(),
         case,
+        overrides: overrides.iter().map(|(k, _)| k.clone()).collect(),
     })
+}
+
+impl Case {
+    /// Why a top-level key does nothing in this case, if it does not:
+    /// every `[[region]]` replaces the table it belongs to (or, for
+    /// `forchheimer.*`, either replaces it or flows by Darcy). An
+    /// override of such a key ran the case unchanged, without a word (the
+    /// user trial of 2026-12-20: `--set conductivity.k0R=1e-10`).
+    pub fn unused_by_regions(&self, key: &str) -> Option<String> {
+        if self.region.is_empty() {
+            return None;
+        }
+        let section = key.split(['.', '[']).next().unwrap_or(key);
+        let flow = |r: &RegionInput| r.flow.unwrap_or(self.model.flow);
+        let unused = match section {
+            "solid" => self.region.iter().all(|r| r.solid.is_some()),
+            "mixture" => self.region.iter().all(|r| r.mixture.is_some()),
+            "conductivity" => self.region.iter().all(|r| r.conductivity.is_some()),
+            "forchheimer" => self
+                .region
+                .iter()
+                .all(|r| r.forchheimer.is_some() || flow(r) == Flow::Darcy),
+            "model" if key == "model.flow" => self.region.iter().all(|r| r.flow.is_some()),
+            _ => false,
+        };
+        unused.then(|| {
+            let what = if key == "model.flow" { "flow" } else { section };
+            format!(
+                "{key}: every [[region]] sets its own {what}{}, so the top-level value is not \
+                 used; set a region's (region[0].{}…)",
+                if section == "forchheimer" {
+                    " or flows by Darcy"
+                } else {
+                    ""
+                },
+                if key == "model.flow" { "flow" } else { key }
+            )
+        })
+    }
 }
 
 /// Split `KEY=VALUE` from the command line.
