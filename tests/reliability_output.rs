@@ -64,6 +64,25 @@ fn an_earlier_runs_files_are_removed_and_others_kept() {
     )
     .unwrap();
     std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    // A user's own VTK file is not one of ours (only result_NNNN.vtu are).
+    std::fs::write(out.join("result_final.vtu"), "mine").unwrap();
+    let (code, _, _) = run_cli(&[
+        "run",
+        "cases/paper/confined_1d.toml",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(0));
+    assert_eq!(
+        std::fs::read_to_string(out.join("result_final.vtu")).unwrap(),
+        "mine"
+    );
+    let log = std::fs::read_to_string(out.join("run.log")).unwrap();
+    assert!(
+        log.contains("replaced an earlier run's 3 files in"),
+        "the removal is said: {log}"
+    );
+    // (the second run replaces the first's history, summary and log)
     let (code, err) = run_into(&out);
     assert_eq!(code, Some(0), "{err}");
     for f in ["result_0005.vtu", "result.pvd", ".history.csv.tmp99"] {
@@ -78,4 +97,39 @@ fn an_earlier_runs_files_are_removed_and_others_kept() {
         std::fs::read_to_string(out.join("notes.txt")).unwrap(),
         "mine"
     );
+}
+
+#[test]
+fn a_run_and_a_sweep_do_not_delete_each_others_results() {
+    // The user trial of 2026-12-20: `run --out` a sweep's folder removed
+    // its sweep.csv and every run under runs/ without a word.
+    let out = scratch_dir("sweep-then-run");
+    let (code, err, _) = run_cli(&[
+        "sweep",
+        "cases/paper/confined_1d.toml",
+        "--beta",
+        "tek",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let (code, err) = run_into(&out);
+    assert_eq!(code, Some(4), "{err}");
+    assert!(err.contains("holds a sweep's results"), "{err}");
+    assert!(out.join("sweep.csv").exists() && out.join("runs").is_dir());
+    assert!(!out.join(LOCK).exists(), "a refused run left a lock");
+    // And the other way round.
+    let run = scratch_dir("run-then-sweep");
+    assert_eq!(run_into(&run).0, Some(0));
+    let (code, err, _) = run_cli(&[
+        "sweep",
+        "cases/paper/confined_1d.toml",
+        "--beta",
+        "tek",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(4), "{err}");
+    assert!(err.contains("holds a run's results"), "{err}");
+    assert!(run.join("history.csv").exists() && !run.join("sweep.csv").exists());
 }

@@ -42,7 +42,7 @@ pub fn run_case(
         // Rank 0 owns the folder; the others write their pieces into it
         // once it has it.
         let (claim, claimed) = if world.is_root() {
-            match crate::io::claim_output(out) {
+            match crate::io::claim_output(out, crate::io::Outputs::Run) {
                 Ok(c) => (Some(c), Ok(())),
                 Err(e) => (None, Err(e)),
             }
@@ -50,6 +50,9 @@ pub fn run_case(
             (None, Ok(()))
         };
         crate::parallel::agree(claimed, "claiming the output folder")?;
+        if let Some(line) = claim.as_ref().and_then(|c| c.replaced_line(out)) {
+            report.line(line);
+        }
         let _claim = claim;
         let run = crate::app::run3d::run(&loaded, setup, out, report)?;
         return run.failure.map_or(Ok(()), Err);
@@ -64,7 +67,10 @@ pub fn run_case(
         });
     }
     let setup = setup_of(&loaded)?;
-    let _claim = crate::io::claim_output(out)?;
+    let _claim = crate::io::claim_output(out, crate::io::Outputs::Run)?;
+    if let Some(line) = _claim.replaced_line(out) {
+        report.line(line);
+    }
     for w in crate::app::check::case_warnings_1d(&setup) {
         report.line(format!("warning: {w}"));
     }
@@ -107,7 +113,10 @@ pub fn run_case(
         f.j_bottom_end
     ));
     if let Some(e) = &run.failure {
-        report.line(format!("  FAILED: {e}"));
+        report.line(match e {
+            crate::error::Error::Interrupted { .. } => format!("  INTERRUPTED: {e}"),
+            _ => format!("  FAILED: {e}"),
+        });
     }
     report.line(format!(
         "  wrote {}/{{history.csv, profiles.csv, summary.json, run.log}}",

@@ -147,7 +147,35 @@ pub fn run(
     {
         report.line(format!("warning: {w}"));
     }
-    let mut pb = Problem3d::new(setup)?;
+    // DESIGN: the folder is never without a valid summary and history: a
+    // "running" summary first, before the setup (which takes seconds on a
+    // big mesh: a Ctrl-C then left the lock file alone, the user trial of
+    // 2026-12-20), then the history rewritten (atomically) at every
+    // accepted step, so SIGKILL loses at most the step under way.
+    // SIGINT/SIGTERM end the run between steps, as "interrupted" (one
+    // during the setup at the first).
+    std::fs::create_dir_all(out).map_err(|e| crate::error::Error::io(out, e))?;
+    let _signals = crate::signals::Guard::install();
+    // In an MPI run rank 0 writes every file but the other ranks' VTK pieces.
+    let world = crate::parallel::world();
+    let t_end = setup.controls.t_end;
+    let started = if world.is_root() {
+        io::write_running_summary(out, t_end, &loaded.case)
+    } else {
+        Ok(())
+    };
+    // The others must not start stepping (and wait for rank 0 in the
+    // first assembly) if rank 0 could not write it.
+    crate::parallel::agree(started, "writing summary.json")?;
+    let mut pb = match Problem3d::new(setup) {
+        Ok(pb) => pb,
+        Err(e) => {
+            if world.is_root() {
+                let _ = io::write_failed_summary(out, t_end, &e, &loaded.case);
+            }
+            return Err(e);
+        }
+    };
     report.line(format!(
         "{}: {} nodes, {} tetrahedra, {} unknowns ({} free), {} nonzeros",
         loaded.path.display(),
@@ -182,22 +210,6 @@ pub fn run(
             pb.nonzeros
         ));
     }
-    std::fs::create_dir_all(out).map_err(|e| crate::error::Error::io(out, e))?;
-    // DESIGN: the folder is never without a valid summary and history: a
-    // "running" summary first, then the history rewritten (atomically) at
-    // every accepted step, so SIGKILL loses at most the step under way.
-    // SIGINT/SIGTERM end the run between steps, as "interrupted".
-    let _signals = crate::signals::Guard::install();
-    // In an MPI run rank 0 writes every file but the other ranks' VTK pieces.
-    let world = pb.world;
-    let started = if world.is_root() {
-        io::write_running_summary(out, pb.setup.controls.t_end, &loaded.case)
-    } else {
-        Ok(())
-    };
-    // The others must not start stepping (and wait for rank 0 in the
-    // first assembly) if rank 0 could not write it.
-    crate::parallel::agree(started, "writing summary.json")?;
     let group_labels = crate::physics::observe::GroupObservables::new(&pb).labels();
     let mut stream = world
         .is_root()
@@ -383,7 +395,10 @@ pub fn run(
         ));
     }
     if let Some(e) = &run.failure {
-        report.line(format!("  FAILED: {e}"));
+        report.line(match e {
+            crate::error::Error::Interrupted { .. } => format!("  INTERRUPTED: {e}"),
+            _ => format!("  FAILED: {e}"),
+        });
     }
     // Only what is on disk: a run that stopped (or ended) before its
     // first output time has no result.pvd, and the line said it had.

@@ -145,7 +145,10 @@ pub fn sweep_1d(
             Ok((law.clone(), k0r_of(*k, &s.mixture), c, s))
         })
         .collect::<Result<_>>()?;
-    let _claim = crate::io::claim_output(out)?;
+    let _claim = crate::io::claim_output(out, crate::io::Outputs::Sweep)?;
+    if let Some(line) = _claim.replaced_line(out) {
+        report.line(line);
+    }
     // SIGINT/SIGTERM stop every run between steps; each still writes its
     // files (status "interrupted"), and the sweep exits 130/143.
     let _signals = crate::signals::Guard::install();
@@ -255,7 +258,10 @@ pub fn sweep_3d(
         })
         .collect::<Result<_>>()?;
     same_material_refused(&prepared, runs)?;
-    let _claim = crate::io::claim_output(out)?;
+    let _claim = crate::io::claim_output(out, crate::io::Outputs::Sweep)?;
+    if let Some(line) = _claim.replaced_line(out) {
+        report.line(line);
+    }
     let mut outcomes = Vec::new();
     let count = prepared.len();
     for (i, (law, k, loaded, setup)) in prepared.iter_mut().enumerate() {

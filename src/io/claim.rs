@@ -22,6 +22,8 @@ pub const LOCK: &str = ".biphasic.lock";
 #[derive(Debug)]
 pub struct OutputClaim {
     lock: PathBuf,
+    /// how many files of an earlier run were removed (to be said)
+    pub replaced: usize,
 }
 
 impl Drop for OutputClaim {
@@ -36,7 +38,7 @@ fn busy(out: &Path, pid: i64) -> Error {
         std::io::Error::new(
             std::io::ErrorKind::WouldBlock,
             format!(
-                "busy: another biphasic run (pid {pid}) is writing to this folder; \
+                "another biphasic run (pid {pid}) is writing to this folder; \
                  wait for it, or give another --out"
             ),
         ),
@@ -76,18 +78,62 @@ fn held(text: &str) -> (bool, i64) {
     (live, pid)
 }
 
-/// Whether `name` is a file a biphasic run writes into its folder.
+/// Whether `name` is a file a biphasic run writes into its folder:
+/// `result_NNNN.vtu`, `result_NNNN.pvtu` and `result_NNNN_pR.vtu` by
+/// their digits, so a user's own `result_final.vtu` is left alone.
 fn ours(name: &str) -> bool {
+    let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    let vtk = name
+        .strip_prefix("result_")
+        .and_then(|r| r.strip_suffix(".vtu").or_else(|| r.strip_suffix(".pvtu")))
+        .is_some_and(|stem| match stem.split_once("_p") {
+            Some((index, rank)) => digits(index) && digits(rank),
+            None => digits(stem),
+        });
     matches!(
         name,
         "history.csv" | "profiles.csv" | "summary.json" | "run.log" | "result.pvd" | "sweep.csv"
-    ) || (name.starts_with("result_") && (name.ends_with(".vtu") || name.ends_with(".pvtu")))
+    ) || vtk
         || (name.starts_with('.') && name.contains(".tmp"))
 }
 
-/// Create (or accept) `out`, take its lock, and clear an earlier run's files.
-pub fn claim_output(out: &Path) -> Result<OutputClaim> {
+/// What is to be written into an output folder: one run's files, or a
+/// sweep's `sweep.csv` and `runs/`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Outputs {
+    Run,
+    Sweep,
+}
+
+/// The other kind's results in `out`, which claiming it would delete: a
+/// run into a sweep's folder removed its sweep.csv and every run under
+/// runs/ without a word (the user trial of 2026-12-20).
+fn other_kind(out: &Path, kind: Outputs) -> Option<&'static str> {
+    let has = |name: &str| out.join(name).exists();
+    match kind {
+        Outputs::Run if has("sweep.csv") || out.join("runs").is_dir() => {
+            Some("a sweep's results (sweep.csv, runs/), which a run here would delete")
+        }
+        Outputs::Sweep if has("summary.json") || has("history.csv") => {
+            Some("a run's results (summary.json, history.csv), which a sweep here would delete")
+        }
+        _ => None,
+    }
+}
+
+/// Create (or accept) `out`, take its lock, and clear an earlier run's
+/// files (of the same kind: the other kind's are refused).
+pub fn claim_output(out: &Path, kind: Outputs) -> Result<OutputClaim> {
     super::output_folder(out)?;
+    if let Some(what) = other_kind(out, kind) {
+        return Err(Error::io(
+            out,
+            std::io::Error::new(
+                std::io::ErrorKind::AlreadyExists,
+                format!("holds {what}; give another --out, or remove them first"),
+            ),
+        ));
+    }
     let lock = out.join(LOCK);
     let me = std::process::id();
     for _ in 0..2 {
@@ -104,8 +150,8 @@ pub fn claim_output(out: &Path) -> Result<OutputClaim> {
                 };
                 f.write_all(text.as_bytes())
                     .map_err(|e| Error::io(&lock, e))?;
-                let claim = OutputClaim { lock };
-                clear_earlier_run(out)?;
+                let mut claim = OutputClaim { lock, replaced: 0 };
+                claim.replaced = clear_earlier_run(out)?;
                 return Ok(claim);
             }
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
@@ -123,13 +169,16 @@ pub fn claim_output(out: &Path) -> Result<OutputClaim> {
     Err(busy(out, 0))
 }
 
-fn clear_earlier_run(out: &Path) -> Result<()> {
+/// Remove an earlier run's files from `out`; how many.
+fn clear_earlier_run(out: &Path) -> Result<usize> {
     let entries = std::fs::read_dir(out).map_err(|e| Error::io(out, e))?;
+    let mut removed = 0;
     for entry in entries.flatten() {
         let name = entry.file_name().to_string_lossy().into_owned();
         let path = entry.path();
         if path.is_file() && ours(&name) {
             std::fs::remove_file(&path).map_err(|e| Error::io(&path, e))?;
+            removed += !name.starts_with('.') as usize;
         } else if name == "runs" && path.is_dir() {
             // A sweep's per-run folders hold only files of ours.
             for run in std::fs::read_dir(&path)
@@ -137,7 +186,7 @@ fn clear_earlier_run(out: &Path) -> Result<()> {
                 .flatten()
             {
                 if run.path().is_dir() {
-                    clear_earlier_run(&run.path())?;
+                    removed += clear_earlier_run(&run.path())?;
                     // Emptied, it is gone too (a rerun with other laws left
                     // empty folders of the old ones); one with the user's
                     // own files in it stays.
@@ -146,7 +195,20 @@ fn clear_earlier_run(out: &Path) -> Result<()> {
             }
         }
     }
-    Ok(())
+    Ok(removed)
+}
+
+impl OutputClaim {
+    /// The line that says an earlier run's files were replaced, if any were.
+    pub fn replaced_line(&self, out: &Path) -> Option<String> {
+        (self.replaced > 0).then(|| {
+            format!(
+                "replaced an earlier run's {} files in {}",
+                self.replaced,
+                out.display()
+            )
+        })
+    }
 }
 
 #[cfg(test)]
@@ -156,7 +218,9 @@ mod tests {
     #[test]
     fn names_of_ours() {
         assert!(ours("result_0003.vtu") && ours("summary.json") && ours(".history.csv.tmp123-4"));
+        assert!(ours("result_0012.pvtu") && ours("result_0012_p1.vtu"));
         assert!(!ours("notes.txt") && !ours("result.vtu.bak") && !ours(LOCK));
+        assert!(!ours("result_final.vtu") && !ours("result_.vtu") && !ours("result_3_px.vtu"));
     }
 
     #[test]

@@ -190,6 +190,28 @@ pub fn write_running_summary<C: serde::Serialize>(dir: &Path, t_end: f64, case: 
     )
 }
 
+/// summary.json of a run whose setup failed before its first step.
+pub fn write_failed_summary<C: serde::Serialize>(
+    dir: &Path,
+    t_end: f64,
+    error: &Error,
+    case: &C,
+) -> Result<()> {
+    let json = serde_json::json!({
+        "status": "failed",
+        "error": error.to_string(),
+        "t_end": t_end,
+        "t_reached": 0.0,
+        "case": case,
+    });
+    write_atomic(
+        &dir.join("summary.json"),
+        serde_json::to_string_pretty(&json)
+            .expect("summary serializes")
+            .as_bytes(),
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

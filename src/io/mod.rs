@@ -8,9 +8,9 @@ mod files;
 pub mod history;
 pub mod vtk;
 
-pub use claim::{claim_output, OutputClaim};
+pub use claim::{claim_output, OutputClaim, Outputs};
 pub use files::*;
 pub use history::{
-    status_of, write_running_summary, write_summary, Cell, HistoryColumns, HistoryStream, Summary,
-    HISTORY_HEADER,
+    status_of, write_failed_summary, write_running_summary, write_summary, Cell, HistoryColumns,
+    HistoryStream, Summary, HISTORY_HEADER,
 };

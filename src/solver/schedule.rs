@@ -56,7 +56,9 @@ pub fn time_means(
     if t_reached > 0.0 {
         (integral_f / t_reached, Some(integral_beta / t_reached))
     } else {
-        (1.0, Some(integral_beta))
+        // No interval: no mean (an interrupted or failed first step
+        // reported ⟨β⟩ = 0 in sweep.csv).
+        (f64::NAN, None)
     }
 }
 
