@@ -299,3 +299,21 @@ fn a_mesh_without_top_and_bottom_groups_leaves_the_1d_columns_empty_and_says_so(
     let cap = common::column(&head, "cap.u_z");
     assert!(rows.last().unwrap()[cap] < 0.0);
 }
+
+#[test]
+fn check_says_from_when_the_mesh_resolves_the_top_outflow() {
+    // The shipped cylinder's top elements are 23.65 µm thick: the layer
+    // drains through them after τ = h²/(k0R Hm) = 0.0137 s, and u_top was
+    // 22% above the converged column at 0.02 s, 0.6% at 0.2 s (user trial
+    // of 2026-12-20, with t_end = 1000 s: a first step of 0.2 s, 18%).
+    let (code, out) = check(&["cases/paper/cylinder_confined.toml"]);
+    assert_eq!(code, Some(0), "{out}");
+    assert!(
+        out.contains("resolved       u_top and the outflow from t ≈ 0.1374 s")
+            && out.contains("h = 23.65 µm"),
+        "{out}"
+    );
+    // Without a drained top there is nothing to say.
+    let (_, out) = check(&["cases/protocols/unconfined_creep.toml"]);
+    assert!(!out.contains("resolved "), "{out}");
+}

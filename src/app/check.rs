@@ -202,6 +202,9 @@ pub fn describe_3d(loaded: &LoadedCase, s: &Setup3d) -> Lines {
         ),
     ));
     l.push(("fields at", seconds(&c.output_times)));
+    if let Some(layer) = s.drained_layer() {
+        l.push(("resolved", layer.describe()));
+    }
     l
 }
 

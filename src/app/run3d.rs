@@ -185,6 +185,9 @@ pub fn run(
         pb.n_free,
         pb.nonzeros
     ));
+    if let Some(layer) = pb.setup.drained_layer() {
+        report.line(format!("the mesh resolves {}", layer.describe()));
+    }
     let (kept, bytes) =
         crate::physics::problem::element_data(&pb.setup.controls, pb.setup.mesh.tets.len());
     if !kept {

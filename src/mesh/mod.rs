@@ -11,7 +11,7 @@ pub mod partition;
 mod topology;
 
 pub use gmsh::{parse, read};
-pub use topology::{upgrade_to_p2, Quality};
+pub use topology::{corner_volume, upgrade_to_p2, Quality};
 
 use nalgebra::Vector3;
 

@@ -73,6 +73,36 @@ pub struct Setup3d {
     pub controls: Controls,
 }
 
+/// The slowest drained element of a mesh ([`Setup3d::drained_layer`]).
+#[derive(Clone, Debug)]
+pub struct DrainedLayer {
+    /// h²/(k0R Hm) (s)
+    pub tau: f64,
+    /// its thickness across the drained face (m)
+    pub h: f64,
+    /// the drained group it is on
+    pub group: String,
+}
+
+impl DrainedLayer {
+    /// From when the rows are the tissue's, not the mesh's (s).
+    pub fn resolved_from(&self) -> f64 {
+        10.0 * self.tau
+    }
+
+    /// The sentence `check` and `run` print.
+    pub fn describe(&self) -> String {
+        format!(
+            "u_top and the outflow from t ≈ {} s (10 h²/(k0R Hm), h = {} µm: the thickest \
+             element across the drained \"{}\"); earlier, the flow through it is the mesh's, \
+             not the tissue's: refine there to see earlier",
+            crate::app::units::sig4(self.resolved_from()),
+            crate::app::units::sig4(1e6 * self.h),
+            self.group
+        )
+    }
+}
+
 /// A physical volume group and its material.
 #[derive(Clone, Debug)]
 pub struct Region {
@@ -169,6 +199,72 @@ impl Setup3d {
         } else {
             format!("under {}", parts.join(", "))
         }
+    }
+
+    /// How early the mesh resolves consolidation at its drained faces.
+    ///
+    /// DESIGN: a drained face starts a boundary layer √(k0R Hm t) thick;
+    /// until it spans a few elements the discrete pressure cannot follow
+    /// it, whatever the time step. On the shipped cylinder (24 µm top
+    /// elements, τ = h²/(k0R Hm) = 0.014 s) u_top was 22% above the
+    /// converged column at 0.02 s, 0.6% at 0.2 s and 0.15% at 1 s, and
+    /// smaller first steps made the early rows worse, not better (400% at
+    /// 8e-5 s): the error is the mesh's. This is for the drained group
+    /// `top`, whose flow the 1D-comparable columns (u_top, the outflow)
+    /// integrate: 10 τ of its slowest element (the thickest across its
+    /// face, for its k0R and Hm). Elsewhere a boundary layer weighs less
+    /// (the unconfined disc's force is within 0.3% of Armstrong's from 1 s,
+    /// at 0.14 τ of its drained rim), so no general bound is claimed.
+    pub fn drained_layer(&self) -> Option<DrainedLayer> {
+        let mesh = &self.mesh;
+        let top = mesh.group("top", 2)?;
+        let drained: Vec<usize> = self
+            .boundaries
+            .iter()
+            .filter_map(|b| match *b {
+                Boundary::Pressure { group, .. } if group == top => Some(group),
+                _ => None,
+            })
+            .collect();
+        if drained.is_empty() {
+            return None;
+        }
+        let mut tet_of: std::collections::HashMap<[usize; 3], usize> = Default::default();
+        for (e, t) in mesh.tets.iter().enumerate() {
+            for f in [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]] {
+                let mut k = [t[f[0]], t[f[1]], t[f[2]]];
+                k.sort_unstable();
+                tet_of.insert(k, e);
+            }
+        }
+        let mut slowest: Option<DrainedLayer> = None;
+        for face in mesh.faces.iter().filter(|f| drained.contains(&f.group)) {
+            let mut k = [face.nodes[0], face.nodes[1], face.nodes[2]];
+            k.sort_unstable();
+            let Some(&e) = tet_of.get(&k) else { continue };
+            let x = |i: usize| mesh.nodes[face.nodes[i]];
+            let area = 0.5 * (x(1) - x(0)).cross(&(x(2) - x(0))).norm();
+            let volume = crate::mesh::corner_volume(mesh, &mesh.tets[e]).abs();
+            if area <= 0.0 {
+                continue;
+            }
+            let h = 3.0 * volume / area;
+            let centre = (0..4)
+                .map(|a| mesh.nodes[mesh.tets[e][a]])
+                .sum::<Vector3<f64>>()
+                / 4.0;
+            let m = self.mixture_of(e);
+            let k0 = m.conductivity.k0R.at_element(e, &centre);
+            let tau = h * h / (k0 * m.solid.hm());
+            if slowest.as_ref().map_or(true, |s| tau > s.tau) {
+                slowest = Some(DrainedLayer {
+                    tau,
+                    h,
+                    group: mesh.groups[face.group].name.clone(),
+                });
+            }
+        }
+        slowest
     }
 
     /// Every material of the case (one for a single-region case).
