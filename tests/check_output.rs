@@ -317,3 +317,40 @@ fn check_says_from_when_the_mesh_resolves_the_top_outflow() {
     let (_, out) = check(&["cases/protocols/unconfined_creep.toml"]);
     assert!(!out.contains("resolved "), "{out}");
 }
+
+#[test]
+fn a_dead_traction_above_half_hm_is_warned() {
+    // The user trial of 2026-12-20: 9.81e5 Pa as a dead traction on a
+    // 0.407 MPa solid stopped on a compaction at 2.2 s with nothing said
+    // before; the same as a follower pressure ran to the drained answer.
+    let head = common::case_head_3d("meshes/cylinder_coarse.msh", "darcy");
+    let case = |value: f64| {
+        format!(
+            "{head}
+[conductivity]
+law = \"constant\"
+k0R = 1e-13
+[time]
+t_end = 10.0
+{}
+[[boundary]]
+group = \"top\"
+kind = \"traction\"
+direction = [0.0, 0.0, 1.0]
+value = {value:e}
+",
+            common::confined_boundaries("lateral")
+        )
+    };
+    let big = common::write_case("dead-load-big", &case(-9.81e5));
+    let (code, out) = check(&[big.to_str().unwrap()]);
+    assert_eq!(code, Some(0), "{out}");
+    assert!(
+        out.contains("boundary on \"top\": a dead traction of 981 kPa is above Hm/2 = 203.5 kPa")
+            && out.contains("follower-pressure"),
+        "{out}"
+    );
+    let small = common::write_case("dead-load-small", &case(-1e5));
+    let (_, out) = check(&[small.to_str().unwrap()]);
+    assert!(!out.contains("dead traction"), "{out}");
+}

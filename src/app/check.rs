@@ -693,6 +693,50 @@ fn pulling_platens(s: &Setup3d) -> Vec<String> {
     w
 }
 
+/// Dead (nominal) tractions above Hm/2: a dead load has no restoring
+/// moment when the face tilts, and beyond the drained top layer's shear
+/// stiffness (≈ Hm/2) a non-1D mode grows until an element compacts
+/// (README, *Large strain in 3D*). The run then stopped on a compaction
+/// that named the load and the parameters, with nothing said before (the
+/// user trial of 2026-12-20, 9.81e5 Pa on Hm = 0.4 MPa).
+fn tilting_dead_loads(s: &Setup3d) -> Vec<String> {
+    let hm = s.mixture.solid.hm();
+    let t_end = s.controls.t_end;
+    let clock = |t: f64| crate::bc::Clock {
+        t,
+        load: &s.load,
+        curves: &s.curves,
+    };
+    let mut w = Vec::new();
+    for b in &s.boundaries {
+        let Boundary::Traction {
+            group, magnitude, ..
+        } = b
+        else {
+            continue;
+        };
+        let peak = (0..=200)
+            .map(|i| {
+                clock(t_end * i as f64 / 200.0)
+                    .magnitude(*magnitude, 1.0)
+                    .abs()
+            })
+            .fold(0.0, f64::max);
+        if peak > 0.5 * hm {
+            w.push(format!(
+                "boundary on \"{}\": a dead traction of {} is above Hm/2 = {}: a dead load has \
+                 no restoring moment when the face tilts, and beyond the drained layer's shear \
+                 stiffness the run can stop on a compaction (README, Large strain in 3D); a \
+                 \"follower-pressure\" boundary has the same 1D solution and does not",
+                s.mesh.groups[*group].name,
+                si(peak, "Pa"),
+                si(0.5 * hm, "Pa")
+            ));
+        }
+    }
+    w
+}
+
 pub fn case_warnings_3d(s: &Setup3d) -> Vec<String> {
     let (lo, hi) = s.mesh.bounding_box();
     let mut unused_load = Vec::new();
@@ -729,6 +773,7 @@ pub fn case_warnings_3d(s: &Setup3d) -> Vec<String> {
     w.extend(unused_load);
     w.extend(compacting_displacements(s));
     w.extend(pulling_platens(s));
+    w.extend(tilting_dead_loads(s));
     // The 1D-comparable columns need groups of these names (the user
     // trial of 2026-12-20: "cap" and "base" gave a top_displacement of 0).
     let missing: Vec<&str> = ["top", "bottom"]
