@@ -29,14 +29,56 @@ import results  # noqa: E402
 
 
 def axis_values(vtu: pathlib.Path, length: float, n: int = 101):
-    """p and J sampled on the axis x = y = 0, Z from 0 to L (reference configuration)."""
+    """p and J sampled on the mesh's vertical axis (the centre of its x-y
+    bounding box), from its bottom up by the column's L (reference
+    configuration); Z measured from the bottom. A mesh off the origin was
+    sampled at x = y = 0, outside it, and failed on an empty array."""
     mesh = pv.read(vtu)
+    x0, x1, y0, y1, z0, z1 = mesh.bounds
+    cx, cy = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
+    if abs((z1 - z0) - length) > 1e-3 * length:
+        print(f"note: {vtu}: the mesh is {1e3 * (z1 - z0):.4g} mm high, the 1D column {1e3 * length:.4g} mm: "
+              "the axis is sampled over the column's height from the mesh's bottom", file=sys.stderr)
     eps = 1e-9 * length
-    s = pv.Line((0.0, 0.0, eps), (0.0, 0.0, length - eps), resolution=n - 1).sample(mesh)
+    s = pv.Line((cx, cy, z0 + eps), (cx, cy, z0 + length - eps), resolution=n - 1).sample(mesh)
     # Points the probe could not place in a cell (on the boundary, within
     # round-off) come back as zeros: keep the valid ones only.
     ok = np.asarray(s.point_data["vtkValidPointMask"]).astype(bool)
-    return np.asarray(s.points[ok, 2]), np.asarray(s.point_data["pressure"])[ok], np.asarray(s.point_data["J"])[ok]
+    if not ok.any():
+        raise ValueError(f"{vtu}: no point of the vertical line x = {cx:.4g}, y = {cy:.4g} m (the mesh's "
+                         "centre) lies in the mesh: compare_1d_3d needs a column through its middle")
+    return (np.asarray(s.points[ok, 2]) - z0, np.asarray(s.point_data["pressure"])[ok],
+            np.asarray(s.point_data["J"])[ok])
+
+
+# The case keys that make two runs the same problem (the geometry aside).
+SAME_PROBLEM = [("model", "flow"), ("solid", None), ("mixture", None), ("conductivity", None),
+                ("forchheimer", "beta"), ("fluid", None), ("load", None)]
+
+
+def differences(d3: pathlib.Path, d1: pathlib.Path) -> list[str]:
+    """Where the two runs' cases differ in material or load: the script
+    compared an unconfined 3D run with an unrelated 1D one and printed
+    the differences as if they were errors (the user trial of 2026-12-20)."""
+    try:
+        c3 = results.summary(d3).get("case") or {}
+        c1 = results.summary(d1).get("case") or {}
+    except (OSError, ValueError):
+        return []
+    out = []
+    for section, key in SAME_PROBLEM:
+        a, b = c3.get(section), c1.get(section)
+        if key is not None:
+            a, b = (a or {}).get(key), (b or {}).get(key)
+        if a != b:
+            name = f"{section}.{key}" if key else f"[{section}]"
+            out.append(f"{name}: {a!r} (3D) against {b!r} (1D)")
+    if c3.get("region"):
+        out.append("the 3D case has [[region]] materials")
+    kinds = {b.get("kind") for b in c3.get("boundary", [])}
+    if "platen" in kinds or not kinds & {"traction", "follower-pressure"}:
+        out.append("the 3D case is not loaded by its [load] (a platen, or no traction or follower pressure)")
+    return out
 
 
 def compare(d3: pathlib.Path, d1: pathlib.Path, out: pathlib.Path) -> dict:
@@ -96,6 +138,8 @@ def main(argv=None) -> int:
     p.add_argument("--1d", dest="d1", type=pathlib.Path, required=True, help="1D run folder (profiles.csv, history.csv)")
     p.add_argument("-o", "--out", type=pathlib.Path, required=True)
     a = p.parse_args(argv)
+    for d in differences(a.d3, a.d1):
+        print(f"note: not the same problem, the differences below are not errors: {d}", file=sys.stderr)
     report = compare(a.d3, a.d1, a.out)
     width = max(len(k) for k in report)
     for k, v in report.items():
