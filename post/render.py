@@ -37,6 +37,10 @@ UNITS = {
 
 def render(pvd: pathlib.Path, field: str, time: float, warp: float, out: pathlib.Path, size=(900, 700), clip: bool = True) -> pathlib.Path:
     t, vtu = results.nearest(results.pvd_entries(pvd), time)
+    # The nearest output time is used, but a time far from every one (a
+    # typo, 1e9 or -5) is said, not silently drawn as another.
+    if np.isfinite(time) and abs(t - time) > 1e-6 * max(abs(time), 1.0):
+        print(f"note: {pvd} has no output at t = {time:g} s; drawing the nearest, t = {t:g} s", file=sys.stderr)
     mesh = pv.read(vtu)
     if field not in mesh.point_data and field not in mesh.cell_data:
         raise SystemExit(f"{vtu}: no field {field!r}; it has {list(mesh.point_data) + list(mesh.cell_data)}")

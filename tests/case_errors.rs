@@ -349,7 +349,7 @@ fn displacement_loads() {
             &[("load.displacement", "-1.6e-3")],
             "load.displacement: -0.0016 is out of range: must be > −(1 − phi_sR)·L = -0.0016 m",
         ),
-        (ramp, &[("load.displacement", "nan")], "load.displacement: NaN is out of range"),
+        (ramp, &[("load.displacement", "nan")], "load.displacement: NaN is not a finite number"),
         ("kind = \"displacement\"\ndisplacement = -2e-4", &[], "load.t_ramp: missing: give it in s"),
         (
             "kind = \"displacement\"\npoints = [[0.0, -1e-5], [10.0, -2e-4]]",

@@ -809,7 +809,14 @@ pub fn case_warnings_3d(s: &Setup3d) -> Vec<String> {
             .enumerate()
             .map(|(i, r)| (format!("region[{i}]."), &r.mixture)),
     );
+    // Once per profile: regions that inherit the top-level one were warned
+    // of again under region[i] keys the file does not have.
+    let mut seen: Vec<&K0Profile> = Vec::new();
     for (prefix, m) in materials {
+        if seen.contains(&&m.conductivity.k0R) {
+            continue;
+        }
+        seen.push(&m.conductivity.k0R);
         let (axis, z) = match &m.conductivity.k0R {
             K0Profile::Linear { axis, z, .. } | K0Profile::Exponential { axis, z, .. } => {
                 (*axis, z.to_vec())

@@ -49,7 +49,13 @@ impl<'a> Checker<'a> {
 
     /// `value` must be finite and satisfy `ok`; `allowed` says what is.
     fn check(&self, key: &str, value: f64, ok: bool, allowed: &str) -> Result<f64> {
-        if !value.is_finite() || !ok {
+        if !value.is_finite() {
+            return self.fail(
+                key,
+                format!("{} is not a finite number: must be {allowed}", short(value)),
+            );
+        }
+        if !ok {
             return self.fail(
                 key,
                 format!("{} is out of range: must be {allowed}", short(value)),
@@ -675,8 +681,8 @@ impl Case {
         for (i, p) in self.output.probe.iter().enumerate() {
             let key = |k: &str| format!("output.probe[{i}].{k}");
             let name = p.name.clone().unwrap_or_else(|| format!("probe{i}"));
-            if name.is_empty() || name.contains([',', '"', '\n']) {
-                return c.fail(&key("name"), format!("{name:?}: must be non-empty, without commas or quotes (it names CSV columns)"));
+            if name.is_empty() || name.contains([',', '"', '\n', '.']) {
+                return c.fail(&key("name"), format!("{name:?}: must be non-empty, without commas, quotes or dots (it names CSV columns <name>.u_x, …)"));
             }
             if out.iter().any(|q| q.name == name) || mesh.groups.iter().any(|g| g.name == name) {
                 return c.fail(&key("name"), format!("{name:?} is already the name of a probe or of a mesh group; give each probe its own"));

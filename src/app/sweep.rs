@@ -313,12 +313,25 @@ pub fn write_sweep(out: &Path, outcomes: Vec<SweepOutcome>, report: &mut Reporte
         let f = &o.figures;
         let law = &o.law;
         let k = o.k0r.map_or(String::new(), |k| format!("{k:e}"));
-        let mb = f.mean_beta.map_or(String::new(), |b| format!("{b:e}"));
+        // A value a run did not reach is an empty field (pandas reads NaN),
+        // not "NaN" or a 0 that looks like a result.
+        let num = |v: f64| {
+            if v.is_finite() {
+                format!("{v:e}")
+            } else {
+                String::new()
+            }
+        };
+        let mb = f.mean_beta.map_or(String::new(), num);
         let status = crate::io::history::status_of(o.result.as_ref().err());
         let _ = writeln!(
             csv,
-            "{law},{k},{mb},{:e},{:e},{:e},{:e},{status},{:e}",
-            f.mean_f, f.top_outflow_peak, f.j_bottom_end, f.psc_bottom_end, f.t_reached
+            "{law},{k},{mb},{},{},{},{},{status},{:e}",
+            num(f.mean_f),
+            num(f.top_outflow_peak),
+            num(f.j_bottom_end),
+            num(f.psc_bottom_end),
+            f.t_reached
         );
         report.line(format!(
             "{:<16} {:>9} {:>12} {:>8.4} {:>12.4e} {:>8.4} {:>12.4e} {:>11}",

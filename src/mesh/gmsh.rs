@@ -488,7 +488,9 @@ fn build(raw: Raw, path: &Path) -> Result<Mesh> {
     if raw.tets.is_empty() {
         return Err(mesh_error(
             path,
-            "no tetrahedra: the mesh has no volume elements",
+            "no tetrahedra: the mesh has no volume elements (once a model has physical \
+             groups, gmsh saves only their elements: add a Physical Volume for the sample, \
+             or set Mesh.SaveAll = 1)",
         ));
     }
     let mut groups: Vec<Group> = Vec::new();
