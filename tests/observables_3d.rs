@@ -131,3 +131,47 @@ fn probes_record_the_fields_at_points() {
         "{err}"
     );
 }
+
+#[test]
+fn a_vertex_where_drained_faces_meet_is_split_between_their_groups() {
+    // The coarse cylinder drained at the top and the lateral wall: the
+    // rim vertices carry the fluid of both. Each group gets the share of
+    // the drained corner areas around a vertex that are its own, so the
+    // shares of every vertex add to 1 (the groups' outflows add to the
+    // whole) and a rim vertex is split; before, it went whole to the
+    // first group (a plug's two mirror-image faces differed by 14–20%).
+    use biphasic::physics::observe::drained_shares;
+    let text = std::fs::read_to_string("cases/paper/cylinder_confined.toml").unwrap()
+        + "\n[[boundary]]\ngroup = \"lateral\"\nkind = \"pressure\"\n";
+    let case = common::write_case(
+        "shares",
+        &text.replace(
+            "../../meshes/cylinder_graded.msh",
+            &std::fs::canonicalize("meshes/cylinder_coarse.msh")
+                .unwrap()
+                .display()
+                .to_string(),
+        ),
+    );
+    let loaded = biphasic::case::load(&case, &[]).unwrap();
+    let setup = loaded.case.setup_3d(&case).unwrap();
+    let mesh = setup.mesh.clone();
+    let pb = biphasic::physics::Problem3d::new(setup).unwrap();
+    let (top, lateral) = (
+        mesh.group("top", 2).unwrap(),
+        mesh.group("lateral", 2).unwrap(),
+    );
+    let mut sum: std::collections::BTreeMap<usize, f64> = Default::default();
+    let (a, b) = (drained_shares(&pb, top), drained_shares(&pb, lateral));
+    for &(row, w) in a.iter().chain(&b) {
+        assert!(w > 0.0 && w <= 1.0, "share {w}");
+        *sum.entry(row).or_insert(0.0) += w;
+    }
+    assert!(
+        sum.values().all(|s| (s - 1.0).abs() < 1e-12),
+        "shares add to 1"
+    );
+    let split = a.iter().filter(|(_, w)| *w < 1.0).count();
+    assert!(split > 0, "the rim vertices are shared");
+    assert_eq!(split, b.iter().filter(|(_, w)| *w < 1.0).count());
+}

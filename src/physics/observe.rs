@@ -12,10 +12,14 @@
 //!
 //! DESIGN: the means are reference-area integrals over the P2 faces, done
 //! once into per-node weights, so a row costs a dot product per group. The
-//! outflow of a drained group is −Σ R_p / Δt_eff over its prescribed
-//! pressure vertices, the discrete mass balance the top's outflow uses; a
-//! vertex where two drained groups meet is counted in the first of them
-//! only, so the groups' outflows add up to the whole.
+//! outflow of a drained group is −Σ w_a R_a / Δt_eff over the prescribed
+//! pressure vertices a of its faces, the discrete mass balance the top's
+//! outflow uses. A vertex's residual is the fluid leaving all the drained
+//! faces around it, so `w_a` is the share of those faces' corner areas
+//! (A_f/3 each) that lie in the group ([`drained_shares`]): the groups'
+//! outflows add up to the whole, and a vertex where two drained faces meet
+//! is split between them. (It went whole to the first group, and two
+//! mirror-image faces of a plug differed by 14–20%.)
 
 use super::problem::{Boundary, PlatenControl, Problem3d};
 use crate::fe::basis::tri_p2;
@@ -31,9 +35,10 @@ struct GroupWeights {
     held: Vec<usize>,
     /// (node, ∫ N_a dA / A, ∫ N_a n dA / A) with n the reference outward normal
     weights: Vec<(usize, f64, Vector3<f64>)>,
-    /// prescribed p unknowns counted for this group's outflow; `None`
+    /// prescribed p unknowns counted for this group's outflow, with the
+    /// share of their residual that leaves through its faces; `None`
     /// when the group has no pressure condition
-    drained: Option<Vec<usize>>,
+    drained: Option<Vec<(usize, f64)>>,
 }
 
 pub struct GroupObservables {
@@ -80,7 +85,6 @@ impl GroupObservables {
     pub fn new(pb: &Problem3d) -> Self {
         let mesh = &pb.setup.mesh;
         let (tq, tw) = tri_degree4();
-        let mut claimed = vec![false; pb.n];
         let mut owner: std::collections::HashMap<[usize; 3], usize> = Default::default();
         for (e, t) in mesh.tets.iter().enumerate() {
             for face in [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]] {
@@ -164,19 +168,7 @@ impl GroupObservables {
                 .boundaries
                 .iter()
                 .any(|b| matches!(b, Boundary::Pressure { group, .. } if *group == g));
-            let drained = has_pressure.then(|| {
-                let mut rows = Vec::new();
-                for node in mesh.group_nodes(g) {
-                    if let Some(v) = pb.vertex_of[node] {
-                        let i = pb.n_u + v;
-                        if pb.fixed()[i].is_some() && !claimed[i] {
-                            claimed[i] = true;
-                            rows.push(i);
-                        }
-                    }
-                }
-                rows
-            });
+            let drained = has_pressure.then(|| drained_shares(pb, g));
             groups.push(GroupWeights {
                 name: group.name.clone(),
                 group: g,
@@ -240,7 +232,7 @@ impl GroupObservables {
             v.extend([u.x, u.y, u.z, un]);
             if let Some(rows) = &g.drained {
                 v.push(if dt_eff > 0.0 {
-                    -rows.iter().map(|&i| r[i]).sum::<f64>() / dt_eff
+                    -rows.iter().map(|&(i, w)| w * r[i]).sum::<f64>() / dt_eff
                 } else {
                     0.0
                 });
@@ -251,6 +243,63 @@ impl GroupObservables {
         }
         v
     }
+}
+
+/// The prescribed p rows whose fluid leaves (in part) through the faces
+/// of `group`, each with that part: the corner areas (A_f/3) of the
+/// group's drained faces around the vertex over those of every drained
+/// face around it. A face is drained when a group with a pressure
+/// condition holds it; a face in several groups counts once.
+pub fn drained_shares(pb: &Problem3d, group: usize) -> Vec<(usize, f64)> {
+    let mesh = &pb.setup.mesh;
+    let key = |f: &crate::mesh::Face| {
+        let mut k = [f.nodes[0], f.nodes[1], f.nodes[2]];
+        k.sort_unstable();
+        k
+    };
+    let draining: std::collections::HashSet<usize> = pb
+        .setup
+        .boundaries
+        .iter()
+        .filter_map(|b| match *b {
+            Boundary::Pressure { group, .. } => Some(group),
+            _ => None,
+        })
+        .collect();
+    let drained: std::collections::BTreeMap<[usize; 3], [usize; 3]> = mesh
+        .faces
+        .iter()
+        .filter(|f| draining.contains(&f.group))
+        .map(|f| (key(f), [f.nodes[0], f.nodes[1], f.nodes[2]]))
+        .collect();
+    let of_group: std::collections::HashSet<[usize; 3]> = mesh
+        .faces
+        .iter()
+        .filter(|f| f.group == group)
+        .map(key)
+        .collect();
+    let mut total: std::collections::BTreeMap<usize, f64> = Default::default();
+    let mut mine: std::collections::BTreeMap<usize, f64> = Default::default();
+    for (k, c) in &drained {
+        let x = |i: usize| mesh.nodes[c[i]];
+        let third = (x(1) - x(0)).cross(&(x(2) - x(0))).norm() / 6.0;
+        for &node in c {
+            let Some(v) = pb.vertex_of[node] else {
+                continue;
+            };
+            let row = pb.n_u + v;
+            if pb.fixed()[row].is_none() {
+                continue;
+            }
+            *total.entry(row).or_insert(0.0) += third;
+            if of_group.contains(k) {
+                *mine.entry(row).or_insert(0.0) += third;
+            }
+        }
+    }
+    mine.into_iter()
+        .map(|(row, a)| (row, a / total[&row]))
+        .collect()
 }
 
 /// u (P2), p (P1) and J = det F at a probe.

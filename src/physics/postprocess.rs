@@ -3,7 +3,7 @@
 #![allow(non_snake_case)]
 
 use super::element::{deformation_gradient, point_state};
-use super::problem::{Boundary, Problem3d};
+use super::problem::Problem3d;
 use crate::fe::basis::{p2_nodes, tri_p2};
 use crate::fe::geometry::gradients_at;
 use crate::fe::quadrature::tri_degree4;
@@ -15,62 +15,16 @@ pub struct Probes {
     /// ∫ N_a dA / A over group "top", per node
     top_weights: Vec<(usize, f64)>,
     pub top_area: f64,
-    /// the p unknowns that drain "top" (their residual is the outflow;
-    /// [`drained_vertices_of`])
-    top_p: Vec<usize>,
+    /// the p unknowns that drain "top", with the share of their residual
+    /// that leaves through its faces (`observe::drained_shares`: 0 under
+    /// an impermeable top, whose rim vertices the drained lateral face
+    /// holds; counting them whole reported its outflow as the top's)
+    top_p: Vec<(usize, f64)>,
     /// the corner nearest the centroid of "bottom", and an element holding it
     bottom: Option<(usize, usize, usize)>,
     /// the degree-4 points of the faces of "bottom": (the tet behind the
     /// face, the point's tet coordinates ξ, its reference dA / A)
     bottom_points: Vec<(usize, Vector3<f64>, f64)>,
-}
-
-/// The prescribed p unknowns through which fluid leaves across the faces
-/// of group `top`: those held by a pressure condition on `top` itself or
-/// on a group all of whose faces are `top`'s (a drained patch of it).
-///
-/// DESIGN: a vertex's residual is the fluid leaving the whole boundary
-/// patch around it, so a rim vertex that `top` shares with a drained
-/// lateral face carries that face's outflow. Under an impermeable top (a
-/// platen, unconfined creep) counting every prescribed vertex of `top`
-/// reported the lateral rim's outflow as the top's (1.67e-9 m/s at 1 s);
-/// no fluid crosses a face without a pressure condition, so such a top's
-/// outflow is 0.
-fn drained_vertices_of(pb: &Problem3d, top: usize) -> Vec<usize> {
-    let mesh = &pb.setup.mesh;
-    let key = |f: &crate::mesh::Face| {
-        let mut k = [f.nodes[0], f.nodes[1], f.nodes[2]];
-        k.sort_unstable();
-        k
-    };
-    let top_faces: std::collections::HashSet<[usize; 3]> = mesh
-        .faces
-        .iter()
-        .filter(|f| f.group == top)
-        .map(key)
-        .collect();
-    let mut draining = std::collections::BTreeSet::new();
-    for b in &pb.setup.boundaries {
-        if let Boundary::Pressure { group, .. } = *b {
-            let mut faces = mesh.faces.iter().filter(|f| f.group == group).peekable();
-            if group == top
-                || (faces.peek().is_some() && faces.all(|f| top_faces.contains(&key(f))))
-            {
-                draining.insert(group);
-            }
-        }
-    }
-    let mut rows = std::collections::BTreeSet::new();
-    for g in draining {
-        for node in mesh.group_nodes(g) {
-            if let Some(v) = pb.vertex_of[node] {
-                if pb.fixed()[pb.n_u + v].is_some() {
-                    rows.insert(pb.n_u + v);
-                }
-            }
-        }
-    }
-    rows.into_iter().collect()
 }
 
 impl Probes {
@@ -96,7 +50,7 @@ impl Probes {
                     }
                 }
             }
-            top_p = drained_vertices_of(pb, top);
+            top_p = super::observe::drained_shares(pb, top);
         }
         let top_weights = top_weights
             .into_iter()
@@ -197,7 +151,7 @@ impl Probes {
         if self.top_area == 0.0 || dt_eff <= 0.0 {
             return f64::NAN;
         }
-        -self.top_p.iter().map(|&i| r[i]).sum::<f64>() / dt_eff / self.top_area
+        -self.top_p.iter().map(|&(i, w)| w * r[i]).sum::<f64>() / dt_eff / self.top_area
     }
 
     /// `(Psc_zZ, J, p)` on "bottom": means over the face (reference area),
