@@ -102,3 +102,32 @@ fn cylinder_reaction_matches_the_column() {
         assert!(r(11.0) < r(20.0) && r(20.0) < r(50.0) && r(50.0) < -44e3);
     }
 }
+
+#[test]
+fn long_holds_start_and_finish() {
+    // The user trial of 2026-12-20: the shipped relaxation column held to
+    // 2,000 s (1,500 s with a 10 s ramp, 3,600 s with 20 or 50 s) stopped
+    // at t = 0: the start needs steps of ~1 ns (the 21 nm top cell), and
+    // the smallest step allowed was 1e-12 of t_end. Before the strain
+    // tolerance followed the load, 10⁴ s failed the same way.
+    for (t_end, ramp) in [(2000.0, 10.0), (3600.0, 50.0), (1e4, 10.0), (1e5, 100.0)] {
+        let out = scratch_dir("long-hold");
+        let (code, err, _) = run_case_file(
+            Path::new("cases/protocols/confined_relaxation_1d.toml"),
+            &out,
+            &[
+                &format!("time.t_end={t_end:?}"),
+                &format!("load.t_ramp={ramp:?}"),
+            ],
+        );
+        assert_eq!(code, Some(0), "t_end = {t_end}, t_ramp = {ramp}: {err}");
+    }
+    // The traction column too.
+    let out = scratch_dir("long-creep");
+    let (code, err, _) = run_case_file(
+        Path::new("cases/paper/confined_1d.toml"),
+        &out,
+        &["time.t_end=1e5"],
+    );
+    assert_eq!(code, Some(0), "{err}");
+}

@@ -134,7 +134,7 @@ pub fn run_observed(setup: &Setup, on_row: &mut dyn FnMut(&HistoryRow)) -> Run {
         atol: setup.atol,
         h_initial: 1e-6 * t_end,
         h_max: t_end,
-        h_min: 1e-12 * t_end,
+        h_min: smallest_step(&model, setup),
         max_newton: 10,
         breakpoints: setup.load.breakpoints(),
     };
@@ -245,4 +245,22 @@ pub fn steady_j(setup: &Setup) -> Option<f64> {
 /// Node coordinates of a setup's grid.
 pub fn nodes_of(setup: &Setup) -> Vec<f64> {
     graded_nodes(setup.length, setup.nodes, setup.grading)
+}
+
+/// The smallest step before a run gives up: 1e-12 of t_end, or 1e-3 of the
+/// top cell's consolidation time Δz²/(k0R Hm) if that is smaller.
+///
+/// DESIGN: the start of a ramp needs steps below the top cell's time (a
+/// few ns on the default grid's 21 nm cell) before its error test passes,
+/// whatever t_end is; with 1e-12 t_end alone a relaxation held to 10⁴ s
+/// (2 ns) stopped at t = 0, and with the strain tolerance following the
+/// load's response already one of 2,000 s (the user trial of 2026-12-20).
+fn smallest_step(model: &ColumnModel, setup: &Setup) -> f64 {
+    let z = &model.z;
+    let n = z.len();
+    let top = nalgebra::Vector3::new(0.0, 0.0, z[n - 1]);
+    let dz = z[n - 1] - z[n - 2];
+    let k = setup.mixture.conductivity.k0R.at(&top);
+    let cell = dz * dz / (k * setup.mixture.solid.hm());
+    (1e-12 * setup.t_end).min(1e-3 * cell)
 }

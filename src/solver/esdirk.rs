@@ -376,7 +376,8 @@ pub fn integrate<P: StiffProblem>(
             };
             stats.rejected_steps += 1;
             rejections += 1;
-            if h < options.h_min || rejections >= MAX_CONSECUTIVE_REJECTIONS {
+            // (and a step below 1e-14 of t would barely move it)
+            if h < options.h_min.max(1e-14 * t.abs()) || rejections >= MAX_CONSECUTIVE_REJECTIONS {
                 return Err((t, h, failure));
             }
         }
