@@ -37,7 +37,7 @@ import results  # noqa: E402
 
 
 def mean_f_beta_vs_k0r(sweep: pathlib.Path, out: pathlib.Path, pdf=False):
-    s = results.read_csv(sweep / "sweep.csv")
+    s = results.sweep_table(sweep)
     fig, (ax_f, ax_b) = plt.subplots(1, 2, figsize=(10, 4))
     for law in dict.fromkeys(s["beta_law"]):
         if law == "darcy":

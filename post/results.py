@@ -63,7 +63,11 @@ def history(run_dir: pathlib.Path) -> dict[str, np.ndarray]:
 
 def profiles(run_dir: pathlib.Path) -> dict[float, dict[str, np.ndarray]]:
     """profiles.csv split by output time."""
-    cols = read_csv(pathlib.Path(run_dir) / "profiles.csv")
+    path = pathlib.Path(run_dir) / "profiles.csv"
+    if not path.exists() and (pathlib.Path(run_dir) / "result.pvd").exists():
+        raise ValueError(f"{run_dir}: a 3D run has no profiles.csv (its fields are in result.pvd): "
+                         "the profile figures need a 1D run or sweep")
+    cols = read_csv(path)
     out = {}
     for t in np.unique(cols["t"]):
         mask = cols["t"] == t
@@ -75,14 +79,42 @@ def summary(run_dir: pathlib.Path) -> dict:
     return json.loads((pathlib.Path(run_dir) / "summary.json").read_text())
 
 
+def _note(message: str) -> None:
+    import sys
+
+    print(f"note: {message}", file=sys.stderr)
+
+
 def sweep_runs(sweep_dir: pathlib.Path) -> dict[tuple[str, float | None], pathlib.Path]:
-    """The per-run folders of a sweep, keyed by (law, k0R); k0R is None for
-    a case whose k0R is a depth profile (folders `<law>_k0r-profile`)."""
+    """The per-run folders of a sweep that completed, keyed by (law, k0R);
+    k0R is None for a case whose k0R is a depth profile (folders
+    `<law>_k0r-profile`). A failed or interrupted run is left out, with a
+    note: its history stops where it did, and was drawn as a result (the
+    user trial of 2026-12-20)."""
     out = {}
     for d in sorted((pathlib.Path(sweep_dir) / "runs").iterdir()):
         law, _, k = d.name.rpartition("_k0r")
+        status = "completed"
+        if (d / "summary.json").exists():
+            info = summary(d)
+            status = info.get("status", "completed")
+        if status != "completed":
+            _note(f"{d}: left out, the run is {status} (t_reached = {info.get('t_reached')})")
+            continue
         out[(law, None if k == "-profile" else float(k))] = d
     return out
+
+
+def sweep_table(sweep_dir: pathlib.Path) -> dict[str, np.ndarray]:
+    """sweep.csv's rows of runs that completed (the others with a note)."""
+    s = read_csv(pathlib.Path(sweep_dir) / "sweep.csv")
+    if "status" not in s:
+        return s
+    done = s["status"] == "completed"
+    for i in np.nonzero(~done)[0]:
+        _note(f"{sweep_dir}/sweep.csv: {s['beta_law'][i]} at k0R = {s['k0r'][i]:g} left out, "
+              f"the run is {s['status'][i]} (t_reached = {s['t_reached'][i]:g} s)")
+    return {k: v[done] for k, v in s.items()}
 
 
 def pvd_entries(pvd: pathlib.Path) -> list[tuple[float, pathlib.Path]]:

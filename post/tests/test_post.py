@@ -34,6 +34,30 @@ def test_sweep_figures(sweep_dir, tmp_path):
         assert (tmp_path / f"{name}.pdf").stat().st_size > 1000
 
 
+def test_an_unfinished_sweep_run_is_left_out_of_the_figures(sweep_dir, tmp_path, capsys):
+    """A run marked interrupted (in sweep.csv and its summary.json) must not
+    be drawn as a result: its means are those of the time it reached."""
+    import json
+    import shutil
+
+    sweep = tmp_path / "sweep"
+    shutil.copytree(sweep_dir, sweep)
+    run = sweep / "runs" / "jones_k0r1e-13"
+    info = json.loads((run / "summary.json").read_text())
+    info.update(status="interrupted", t_reached=2.5)
+    (run / "summary.json").write_text(json.dumps(info))
+    table = (sweep / "sweep.csv").read_text().splitlines()
+    table = [line.replace(",completed,", ",interrupted,") if line.startswith("jones,1e-13") else line for line in table]
+    (sweep / "sweep.csv").write_text("\n".join(table) + "\n")
+    s = results.sweep_table(sweep)
+    assert not any((s["beta_law"] == "jones") & (s["k0r"] == 1e-13))
+    assert ("jones", 1e-13) not in results.sweep_runs(sweep)
+    err = capsys.readouterr().err
+    assert "jones at k0R = 1e-13 left out, the run is interrupted" in err, err
+    assert "jones_k0r1e-13: left out, the run is interrupted" in err, err
+    assert figures.main(["--sweep", str(sweep), "-o", str(tmp_path / "fig")]) == 0
+
+
 def test_depth_figure(depth_dirs, tmp_path):
     homog, depth = depth_dirs
     figures.main(["--homogeneous", str(homog), "--depth", str(depth), "-o", str(tmp_path)])
