@@ -354,3 +354,53 @@ value = {value:e}
     let (_, out) = check(&[small.to_str().unwrap()]);
     assert!(!out.contains("dead traction"), "{out}");
 }
+
+#[test]
+fn a_1d_platen_that_pulls_or_withdraws_and_an_unused_tau_are_warned() {
+    // The user trial of 2026-12-20: an unloading table gave a tensile
+    // reaction of +68.6 kPa, a pulling platen +39.7 kPa, and a τ that no
+    // named law uses passed; all with "warnings none".
+    let case = "cases/protocols/confined_relaxation_1d.toml";
+    let (_, out) = check(&[case, "--set", "load.displacement=2e-4"]);
+    assert!(
+        out.contains("load: the platen pulls the column (u_top up to +200 µm)"),
+        "{out}"
+    );
+    // An unloading table: the shipped case with its ramp replaced.
+    let text = std::fs::read_to_string(case)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with("displacement =") && !l.starts_with("t_ramp ="))
+        .map(|l| {
+            if l.starts_with("kind = \"displacement\"") {
+                format!("{l}\npoints = [[0.0, 0.0], [10.0, -2e-4], [20.0, -1e-4], [30.0, 0.0]]")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let unloading = common::write_case("unloading-1d", &text);
+    let (code, out) = check(&[unloading.to_str().unwrap()]);
+    assert_eq!(code, Some(0), "{out}");
+    assert!(
+        out.contains("load: the platen withdraws from t ≈ 10"),
+        "{out}"
+    );
+    let (_, out) = check(&[case]);
+    assert!(
+        !out.contains("pulls") && !out.contains("withdraws"),
+        "{out}"
+    );
+    let (_, out) = check(&[
+        "cases/paper/confined_1d.toml",
+        "--set",
+        "forchheimer.tau=2.0",
+    ]);
+    assert!(
+        out.contains("forchheimer.tau: τ = 2 is not used by a named β law"),
+        "{out}"
+    );
+    let (_, out) = check(&["cases/paper/confined_1d.toml"]);
+    assert!(!out.contains("forchheimer.tau"), "{out}");
+}

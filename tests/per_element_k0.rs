@@ -153,7 +153,7 @@ fn a_bad_per_element_file_is_named_with_its_line() {
                 lines.remove(2);
                 lines.join("\n")
             },
-            "have no value (elements ",
+            "has no value (element ",
         ),
         (
             rows.replacen(&format!("{first_tag},"), "x7,", 1),

@@ -572,6 +572,41 @@ pub fn case_warnings_1d(s: &Setup) -> Vec<String> {
             ));
         }
     }
+    // A platen that pulls or withdraws: the column's top stays on it as if
+    // bonded, so the reaction turns tensile where a contact platen would
+    // lift off (the user trial of 2026-12-20: an unloading table gave
+    // +68.6 kPa and p(0) = −84 kPa without a word).
+    if let TopLoad::Displacement(u) = &s.load {
+        let samples: Vec<(f64, f64)> = (0..=400)
+            .map(|i| {
+                let t = s.t_end * i as f64 / 400.0;
+                (t, u.traction(t))
+            })
+            .collect();
+        let highest = samples
+            .iter()
+            .map(|p| p.1)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let mut deepest = 0.0f64;
+        let withdraws = samples.iter().find(|&&(_, v)| {
+            deepest = deepest.min(v);
+            v > deepest + 1e-9 * deepest.abs().max(f64::MIN_POSITIVE)
+        });
+        if highest > 0.0 {
+            w.push(format!(
+                "load: the platen pulls the column (u_top up to +{}): its top is held to the \
+                 platen as if bonded, so the reaction is a tension a contact platen could not \
+                 give (compression is a negative displacement)",
+                si(highest, "m")
+            ));
+        } else if let Some(&(t, _)) = withdraws {
+            w.push(format!(
+                "load: the platen withdraws from t ≈ {} s: the column's top stays on it as if \
+                 bonded, so the reaction may turn tensile where a contact platen would lift off",
+                sig4(t)
+            ));
+        }
+    }
     w
 }
 
@@ -881,11 +916,9 @@ pub fn command(path: &Path, set: &[(String, String)]) -> Result<()> {
     } else {
         let s = crate::app::run::setup_of(&loaded)?;
         let lines = check::describe_1d(&loaded, &s);
-        (
-            format!("1D confined compression, {flow}"),
-            lines,
-            check::case_warnings_1d(&s),
-        )
+        let mut warnings = loaded.unused_overrides();
+        warnings.extend(check::case_warnings_1d(&s));
+        (format!("1D confined compression, {flow}"), lines, warnings)
     };
     check::print(
         &format!("{}: valid, {model}", path.display()),

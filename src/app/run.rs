@@ -71,7 +71,11 @@ pub fn run_case(
     if let Some(line) = _claim.replaced_line(out) {
         report.line(line);
     }
-    for w in crate::app::check::case_warnings_1d(&setup) {
+    let unused = loaded.unused_overrides();
+    for w in unused
+        .iter()
+        .chain(&crate::app::check::case_warnings_1d(&setup))
+    {
         report.line(format!("warning: {w}"));
     }
     let _signals = crate::signals::Guard::install();

@@ -1714,9 +1714,12 @@ fn resolve_per_element_k0(
         .collect();
     if !missing.is_empty() {
         let first: Vec<String> = missing.iter().take(5).map(|t| t.to_string()).collect();
+        let one = missing.len() == 1;
         return fail(format!(
-            "{shown_file}: {} of the {used} tetrahedra it is for have no value (elements {}{})",
+            "{shown_file}: {} of the {used} tetrahedra it is for {} no value ({} {}{})",
             missing.len(),
+            if one { "has" } else { "have" },
+            if one { "element" } else { "elements" },
             first.join(", "),
             if missing.len() > 5 { ", …" } else { "" }
         ));

@@ -91,7 +91,18 @@ pub fn sweep(
     let runs = sweep_runs(beta, k0r)?;
     let parse =
         |law: &str, k: Option<f64>| case::parse_case(&text, path, &run_overrides(set, law, k));
-    let three_d = parse(&runs[0].0, runs[0].1)?.model.kind == case::ModelKind::ThreeD;
+    let first = parse(&runs[0].0, None)?;
+    let three_d = first.model.kind == case::ModelKind::ThreeD;
+    // --k0r replaces the case's k0R whatever it is: a depth profile or a
+    // per-element file was swept as constants without a word (the user
+    // trial of 2026-12-20).
+    if k0r.is_some() && first.conductivity.k0r.is_table() {
+        report.line(format!(
+            "note: --k0r replaces {}'s conductivity.k0R (a profile or a per-element file) by \
+             one constant per run",
+            path.display()
+        ));
+    }
     let outcomes = if three_d {
         sweep_3d(path, &runs, &parse, out, report)?
     } else {

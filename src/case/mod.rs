@@ -25,12 +25,26 @@ pub struct LoadedCase {
 }
 
 impl LoadedCase {
-    /// The overrides that do nothing in this case ([`Case::unused_by_regions`]).
+    /// Keys that do nothing in this case: overrides of what every region
+    /// replaces ([`Case::unused_by_regions`]), and a τ beside a named β law
+    /// (Table 1's laws have c3 = 0; `--set forchheimer.tau=2` passed in
+    /// silence, the user trial of 2026-12-20).
     pub fn unused_overrides(&self) -> Vec<String> {
-        self.overrides
+        let mut out: Vec<String> = self
+            .overrides
             .iter()
             .filter_map(|k| self.case.unused_by_regions(k))
-            .collect()
+            .collect();
+        if let Some(f) = &self.case.forchheimer {
+            if f.tau != 1.0 && f.beta.is_str() {
+                out.push(format!(
+                    "forchheimer.tau: τ = {} is not used by a named β law (Table 1's have c3 = 0); \
+                     only a custom law {{ c0, c1, c2, c3, tau }} with c3 ≠ 0 uses it",
+                    f.tau
+                ));
+            }
+        }
+        out
     }
 }
 
