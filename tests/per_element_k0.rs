@@ -191,11 +191,7 @@ fn a_bad_per_element_file_is_named_with_its_line() {
     // `check` shows it.
     let c = case("k0-check", Some("k0r.csv"));
     std::fs::write(c.with_file_name("k0r.csv"), layer_values()).unwrap();
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_biphasic"))
-        .args(["check", c.to_str().unwrap()])
-        .output()
-        .unwrap();
-    let out = String::from_utf8_lossy(&o.stdout);
+    let (_, out) = common::check_cli(&[c.to_str().unwrap()]);
     // (each region's own elements: the file covers both)
     assert!(
         out.contains("k0R per element from")

@@ -145,11 +145,7 @@ fn a_darcy_region_stays_out_of_the_mean_beta_and_the_heading_says_so() {
         assert_eq!(code, Some(0), "{err}");
         let (head, rows) = common::read_history(&out);
         beta0.push(rows[0][common::column(&head, "mean_beta")]);
-        let check = std::process::Command::new(env!("CARGO_BIN_EXE_biphasic"))
-            .args(["check", path.to_str().unwrap(), "--set", set[2]])
-            .output()
-            .unwrap();
-        let out = String::from_utf8_lossy(&check.stdout);
+        let (_, out) = common::check_cli(&[path.to_str().unwrap(), "--set", set[2]]);
         let mixed_heading = out.contains("3D Darcy and Darcy–Forchheimer by region case");
         assert_eq!(mixed_heading, regions != both, "{out}");
     }
@@ -192,16 +188,8 @@ fn what_every_region_sets_for_itself_is_not_swept_or_set_in_silence() {
         "{err}"
     );
     assert!(!out.join("sweep.csv").exists(), "nothing run");
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_biphasic"))
-        .args([
-            "check",
-            path.to_str().unwrap(),
-            "--set",
-            "conductivity.k0R=1e-10",
-        ])
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&o.stdout);
+    let (_, stdout) =
+        common::check_cli(&[path.to_str().unwrap(), "--set", "conductivity.k0R=1e-10"]);
     assert!(
         stdout.contains("conductivity.k0R: every [[region]] sets its own conductivity"),
         "{stdout}"
@@ -209,14 +197,7 @@ fn what_every_region_sets_for_itself_is_not_swept_or_set_in_silence() {
     // With the bone alone setting its own, the top-level k0R is the
     // cartilage's: swept and set without a warning.
     let path = case(BONE);
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_biphasic"))
-        .args([
-            "check",
-            path.to_str().unwrap(),
-            "--set",
-            "conductivity.k0R=1e-10",
-        ])
-        .output()
-        .unwrap();
-    assert!(!String::from_utf8_lossy(&o.stdout).contains("every [[region]]"));
+    let (_, stdout) =
+        common::check_cli(&[path.to_str().unwrap(), "--set", "conductivity.k0R=1e-10"]);
+    assert!(!stdout.contains("every [[region]]"));
 }

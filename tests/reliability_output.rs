@@ -99,11 +99,7 @@ fn an_earlier_runs_files_are_removed_and_others_kept() {
     );
 }
 
-#[test]
-fn a_run_and_a_sweep_do_not_delete_each_others_results() {
-    // The user trial of 2026-12-20: `run --out` a sweep's folder removed
-    // its sweep.csv and every run under runs/ without a word.
-    let out = scratch_dir("sweep-then-run");
+fn sweep_into(out: &std::path::Path) -> (Option<i32>, String) {
     let (code, err, _) = run_cli(&[
         "sweep",
         "cases/paper/confined_1d.toml",
@@ -112,6 +108,15 @@ fn a_run_and_a_sweep_do_not_delete_each_others_results() {
         "--out",
         out.to_str().unwrap(),
     ]);
+    (code, err)
+}
+
+#[test]
+fn a_run_and_a_sweep_do_not_delete_each_others_results() {
+    // The user trial of 2026-12-20: `run --out` a sweep's folder removed
+    // its sweep.csv and every run under runs/ without a word.
+    let out = scratch_dir("sweep-then-run");
+    let (code, err) = sweep_into(&out);
     assert_eq!(code, Some(0), "{err}");
     let (code, err) = run_into(&out);
     assert_eq!(code, Some(4), "{err}");
@@ -121,14 +126,7 @@ fn a_run_and_a_sweep_do_not_delete_each_others_results() {
     // And the other way round.
     let run = scratch_dir("run-then-sweep");
     assert_eq!(run_into(&run).0, Some(0));
-    let (code, err, _) = run_cli(&[
-        "sweep",
-        "cases/paper/confined_1d.toml",
-        "--beta",
-        "tek",
-        "--out",
-        run.to_str().unwrap(),
-    ]);
+    let (code, err) = sweep_into(&run);
     assert_eq!(code, Some(4), "{err}");
     assert!(err.contains("holds a run's results"), "{err}");
     assert!(run.join("history.csv").exists() && !run.join("sweep.csv").exists());

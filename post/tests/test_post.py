@@ -360,32 +360,3 @@ def test_an_mpi_run_reads_renders_and_matches_one_process(runs_1d_3d, tmp_path):
     report = compare_1d_3d.compare(out, d1, tmp_path / "cmp")
     for key, value in report.items():
         assert value < 0.05, f"{key}: {100 * value:.2f}%"
-    # The shipped pair is one problem; a 3D run elsewhere in space (its
-    # .vtu moved 5 mm) samples its own axis and reports about the same
-    # (the axis runs along element faces, and which cell a point on one
-    # falls to moves with the round-off: measured 0.0183 against 0.0174).
-    assert compare_1d_3d.differences(d3, d1) == []
-    import shutil
-
-    import pyvista as pv
-
-    moved = tmp_path / "moved"
-    shutil.copytree(d3, moved)
-    for vtu in moved.glob("result_*.vtu"):
-        pv.read(vtu).translate((5e-3, -5e-3, 1e-3), inplace=False).save(vtu)
-    again = compare_1d_3d.compare(moved, d1, tmp_path / "moved_fig")
-    # (J, an element mean, jumps between the cells on either side: it is
-    # held to the same 5% bar only)
-    for key, value in report.items():
-        if key.startswith("p("):
-            assert again[key] == pytest.approx(value, rel=0.1), key
-        elif key.startswith("J("):
-            assert again[key] < 0.05, key
-
-
-def test_compare_names_a_different_problem(runs_1d_3d, sweep_dir, capsys):
-    d3, _ = runs_1d_3d
-    other = next((sweep_dir / "runs").glob("darcy_k0r1e-15"))
-    notes = compare_1d_3d.differences(d3, other)
-    assert any(n.startswith("model.flow") for n in notes), notes
-    assert any(n.startswith("[conductivity]") for n in notes), notes

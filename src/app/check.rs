@@ -737,11 +737,7 @@ fn pulling_platens(s: &Setup3d) -> Vec<String> {
 fn tilting_dead_loads(s: &Setup3d) -> Vec<String> {
     let hm = s.mixture.solid.hm();
     let t_end = s.controls.t_end;
-    let clock = |t: f64| crate::bc::Clock {
-        t,
-        load: &s.load,
-        curves: &s.curves,
-    };
+    let clock = |t: f64| s.clock(t);
     let mut w = Vec::new();
     for b in &s.boundaries {
         let Boundary::Traction {

@@ -176,18 +176,7 @@ pub fn write_summary<C: serde::Serialize>(dir: &Path, summary: &Summary<'_, C>) 
 /// summary.json of a run that has just started: `status = "running"`, so a
 /// folder whose run was killed says so.
 pub fn write_running_summary<C: serde::Serialize>(dir: &Path, t_end: f64, case: &C) -> Result<()> {
-    let json = serde_json::json!({
-        "status": "running",
-        "t_end": t_end,
-        "t_reached": 0.0,
-        "case": case,
-    });
-    write_atomic(
-        &dir.join("summary.json"),
-        serde_json::to_string_pretty(&json)
-            .expect("summary serializes")
-            .as_bytes(),
-    )
+    write_brief_summary(dir, "running", None, t_end, case)
 }
 
 /// summary.json of a run whose setup failed before its first step.
@@ -197,13 +186,24 @@ pub fn write_failed_summary<C: serde::Serialize>(
     error: &Error,
     case: &C,
 ) -> Result<()> {
-    let json = serde_json::json!({
-        "status": "failed",
-        "error": error.to_string(),
-        "t_end": t_end,
-        "t_reached": 0.0,
-        "case": case,
-    });
+    write_brief_summary(dir, "failed", Some(error.to_string()), t_end, case)
+}
+
+/// A summary with no step taken: its status, error, t_end and the case.
+fn write_brief_summary<C: serde::Serialize>(
+    dir: &Path,
+    status: &str,
+    error: Option<String>,
+    t_end: f64,
+    case: &C,
+) -> Result<()> {
+    let mut json = serde_json::json!({ "status": status });
+    if let Some(e) = error {
+        json["error"] = e.into();
+    }
+    json["t_end"] = t_end.into();
+    json["t_reached"] = 0.0.into();
+    json["case"] = serde_json::to_value(case).expect("the case serializes");
     write_atomic(
         &dir.join("summary.json"),
         serde_json::to_string_pretty(&json)

@@ -119,17 +119,22 @@ impl Setup3d {
         }
     }
 
+    /// The time `t` with the case's curves, for the boundary magnitudes.
+    pub fn clock(&self, t: f64) -> crate::bc::Clock<'_> {
+        crate::bc::Clock {
+            t,
+            load: &self.load,
+            curves: &self.curves,
+        }
+    }
+
     /// What loads the sample at time `t`, for a failure's message: the
     /// `[load]` if a boundary follows it, and every other nonzero
     /// prescribed traction, pressure, displacement and platen (a
     /// compaction driven by a platen was said to happen "under the load
     /// T = 0", the user trial of 2026-12-20).
     pub fn drive_at(&self, t: f64) -> String {
-        let clock = crate::bc::Clock {
-            t,
-            load: &self.load,
-            curves: &self.curves,
-        };
+        let clock = self.clock(t);
         let name = |g: usize| &self.mesh.groups[g].name;
         let axis = ["x", "y", "z"];
         let mut parts = Vec::new();
@@ -854,11 +859,7 @@ impl Problem3d {
         // The boundary operators (bc/): loads, fluxes, a platen's force on
         // its shared unknown (`free_residual` sums the rows that share it),
         // follower pressures and inclined planes. Rank 0 adds them once.
-        let time = crate::bc::Clock {
-            t,
-            load: &self.setup.load,
-            curves: &self.setup.curves,
-        };
+        let time = self.setup.clock(t);
         let root = self.world.is_root();
         if root {
             self.operators
@@ -919,11 +920,7 @@ impl Problem3d {
 
     /// The time `t` with the case's curves, for the boundary operators.
     fn clock(&self, t: f64) -> crate::bc::Clock<'_> {
-        crate::bc::Clock {
-            t,
-            load: &self.setup.load,
-            curves: &self.setup.curves,
-        }
+        self.setup.clock(t)
     }
 
     /// The total force (N) the loads of the conditions on `group` apply to

@@ -219,6 +219,20 @@ pub fn run_cli(args: &[&str]) -> (Option<i32>, String, f64) {
     )
 }
 
+/// `biphasic check ARGS`: its exit code and what it printed (stdout).
+pub fn check_cli(args: &[&str]) -> (Option<i32>, String) {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_biphasic"))
+        .arg("check")
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+    )
+}
+
 /// A seeded xorshift64* generator for the fuzz tests: deterministic, so a
 /// failure names a reproducible input.
 pub struct Rng(pub u64);
