@@ -204,15 +204,14 @@ fn same_material_refused(
     )],
     runs: &[(String, Option<f64>)],
 ) -> Result<()> {
-    let materials = |s: &crate::physics::Setup3d| -> Vec<crate::material::Mixture> {
-        s.mixtures().into_iter().cloned().collect()
-    };
+    // each run's materials once, not a clone per pair
+    let materials: Vec<Option<Vec<&crate::material::Mixture>>> = prepared
+        .iter()
+        .map(|p| p.3.as_ref().map(|s| s.mixtures()))
+        .collect();
     for (i, a) in prepared.iter().enumerate() {
-        for (j, b) in prepared.iter().enumerate().skip(i + 1) {
-            let (Some(sa), Some(sb)) = (&a.3, &b.3) else {
-                continue;
-            };
-            if materials(sa) != materials(sb) {
+        for j in i + 1..prepared.len() {
+            if materials[i].is_none() || materials[i] != materials[j] {
                 continue;
             }
             let name = |(law, k): &(String, Option<f64>)| {

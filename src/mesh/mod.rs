@@ -54,6 +54,19 @@ pub struct Mesh {
     pub low: Vec<(usize, usize)>,
 }
 
+/// A triangle's corners sorted: the same key whichever way it is listed.
+pub fn face_key(mut corners: [usize; 3]) -> [usize; 3] {
+    corners.sort_unstable();
+    corners
+}
+
+impl Face {
+    /// [`face_key`] of this face's corners.
+    pub fn key(&self) -> [usize; 3] {
+        face_key([self.nodes[0], self.nodes[1], self.nodes[2]])
+    }
+}
+
 impl Mesh {
     /// Index of the group called `name` with dimension `dim`.
     pub fn group(&self, name: &str, dim: usize) -> Option<usize> {
@@ -91,6 +104,18 @@ impl Mesh {
         v.sort_unstable();
         v.dedup();
         v
+    }
+
+    /// The tet behind each triangle, by its sorted corner nodes (a face
+    /// shared by two tets maps to the later one; boundary faces have one).
+    pub fn face_owners(&self) -> std::collections::HashMap<[usize; 3], usize> {
+        let mut owner = std::collections::HashMap::with_capacity(4 * self.tets.len());
+        for (e, t) in self.tets.iter().enumerate() {
+            for f in [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]] {
+                owner.insert(face_key([t[f[0]], t[f[1]], t[f[2]]]), e);
+            }
+        }
+        owner
     }
 
     /// Axis-aligned bounding box `(min, max)`.

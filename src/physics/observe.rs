@@ -85,14 +85,7 @@ impl GroupObservables {
     pub fn new(pb: &Problem3d) -> Self {
         let mesh = &pb.setup.mesh;
         let (tq, tw) = tri_degree4();
-        let mut owner: std::collections::HashMap<[usize; 3], usize> = Default::default();
-        for (e, t) in mesh.tets.iter().enumerate() {
-            for face in [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]] {
-                let mut key = [t[face[0]], t[face[1]], t[face[2]]];
-                key.sort_unstable();
-                owner.insert(key, e);
-            }
-        }
+        let owner = mesh.face_owners();
         let mut groups = Vec::new();
         for (g, group) in mesh.groups.iter().enumerate() {
             let mut held = std::collections::BTreeSet::new();
@@ -129,9 +122,7 @@ impl GroupObservables {
                 let x: [Vector3<f64>; 6] = std::array::from_fn(|a| mesh.nodes[f.nodes[a]]);
                 // gmsh orients boundary faces either way: outward is away
                 // from the tet that owns the face.
-                let mut key = [f.nodes[0], f.nodes[1], f.nodes[2]];
-                key.sort_unstable();
-                let sign = owner.get(&key).map_or(1.0, |&e| {
+                let sign = owner.get(&f.key()).map_or(1.0, |&e| {
                     let t = &mesh.tets[e];
                     let inside = (0..4).map(|a| mesh.nodes[t[a]]).sum::<Vector3<f64>>() / 4.0;
                     let centre = (x[0] + x[1] + x[2]) / 3.0;
@@ -252,11 +243,6 @@ impl GroupObservables {
 /// condition holds it; a face in several groups counts once.
 pub fn drained_shares(pb: &Problem3d, group: usize) -> Vec<(usize, f64)> {
     let mesh = &pb.setup.mesh;
-    let key = |f: &crate::mesh::Face| {
-        let mut k = [f.nodes[0], f.nodes[1], f.nodes[2]];
-        k.sort_unstable();
-        k
-    };
     let draining: std::collections::HashSet<usize> = pb
         .setup
         .boundaries
@@ -270,13 +256,13 @@ pub fn drained_shares(pb: &Problem3d, group: usize) -> Vec<(usize, f64)> {
         .faces
         .iter()
         .filter(|f| draining.contains(&f.group))
-        .map(|f| (key(f), [f.nodes[0], f.nodes[1], f.nodes[2]]))
+        .map(|f| (f.key(), [f.nodes[0], f.nodes[1], f.nodes[2]]))
         .collect();
     let of_group: std::collections::HashSet<[usize; 3]> = mesh
         .faces
         .iter()
         .filter(|f| f.group == group)
-        .map(key)
+        .map(crate::mesh::Face::key)
         .collect();
     let mut total: std::collections::BTreeMap<usize, f64> = Default::default();
     let mut mine: std::collections::BTreeMap<usize, f64> = Default::default();

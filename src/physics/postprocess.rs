@@ -147,9 +147,13 @@ impl Probes {
 
     /// Area-mean outflow velocity through "top" (m/s): the fluid leaving
     /// through the drained nodes, −Σ R_p / Δt_eff, over the area.
+    /// NaN without a "top" group; 0 before any step (no fluid has moved).
     pub fn top_outflow(&self, r: &[f64], dt_eff: f64) -> f64 {
-        if self.top_area == 0.0 || dt_eff <= 0.0 {
+        if self.top_area == 0.0 {
             return f64::NAN;
+        }
+        if dt_eff <= 0.0 {
+            return 0.0;
         }
         -self.top_p.iter().map(|&(i, w)| w * r[i]).sum::<f64>() / dt_eff / self.top_area
     }

@@ -234,19 +234,12 @@ impl Setup3d {
         if drained.is_empty() {
             return None;
         }
-        let mut tet_of: std::collections::HashMap<[usize; 3], usize> = Default::default();
-        for (e, t) in mesh.tets.iter().enumerate() {
-            for f in [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]] {
-                let mut k = [t[f[0]], t[f[1]], t[f[2]]];
-                k.sort_unstable();
-                tet_of.insert(k, e);
-            }
-        }
+        let tet_of = mesh.face_owners();
         let mut slowest: Option<DrainedLayer> = None;
         for face in mesh.faces.iter().filter(|f| drained.contains(&f.group)) {
-            let mut k = [face.nodes[0], face.nodes[1], face.nodes[2]];
-            k.sort_unstable();
-            let Some(&e) = tet_of.get(&k) else { continue };
+            let Some(&e) = tet_of.get(&face.key()) else {
+                continue;
+            };
             let x = |i: usize| mesh.nodes[face.nodes[i]];
             let area = 0.5 * (x(1) - x(0)).cross(&(x(2) - x(0))).norm();
             let volume = crate::mesh::corner_volume(mesh, &mesh.tets[e]).abs();

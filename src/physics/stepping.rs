@@ -171,11 +171,7 @@ impl Recorder<'_, '_, '_> {
                 t: s.t,
                 load: pb.setup.load.traction(s.t),
                 top_displacement: self.probes.top_displacement(s.x),
-                top_outflow: if s.h > 0.0 || self.probes.top_area == 0.0 {
-                    self.probes.top_outflow(s.residual, s.dt_eff)
-                } else {
-                    0.0
-                },
+                top_outflow: self.probes.top_outflow(s.residual, s.dt_eff),
                 psc_bottom: psc,
                 j_bottom: j,
                 p_bottom: p,
