@@ -86,6 +86,53 @@ fn run_writes_the_three_files() {
 }
 
 #[test]
+fn a_refined_run_writes_one_grid() {
+    // Coles–Hartman at 1e-15 asked at 1e-4 s: the default grid refines its
+    // top and starts again; the files hold the last grid's run alone.
+    let out = scratch_dir("refined");
+    let o = biphasic(&[
+        "run",
+        "cases/paper/confined_1d.toml",
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "forchheimer.beta=\"coles-hartman\"",
+        "--set",
+        "conductivity.k0R=1e-15",
+        "--set",
+        "output.times=[1e-4, 10.0]",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert!(
+        summary["grid"]["top_refinements"].as_u64().unwrap() >= 1,
+        "{summary}"
+    );
+    let nodes = summary["nodes"].as_u64().unwrap() as usize;
+    assert!(nodes > 161);
+    let history = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    let t: Vec<f64> = history
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert!(
+        t.windows(2).all(|w| w[1] > w[0]),
+        "times not increasing: {t:?}"
+    );
+    assert_eq!(t.len(), summary["steps"].as_u64().unwrap() as usize + 1);
+    let profiles = std::fs::read_to_string(out.join("profiles.csv")).unwrap();
+    assert_eq!(
+        profiles.lines().count(),
+        1 + 2 * nodes,
+        "two profiles of {nodes} nodes"
+    );
+    let log = std::fs::read_to_string(out.join("run.log")).unwrap();
+    assert!(log.contains("grid: the top cell refined"), "{log}");
+}
+
+#[test]
 fn bad_input_is_one_line_and_exit_code_3() {
     let out = scratch_dir("bad");
     let o = biphasic(&[

@@ -42,8 +42,7 @@ fn axis_errors(mesh: &str) -> Vec<(f64, f64)> {
                 .iter()
                 .find(|p| (p.t - t).abs() < 1e-9)
                 .unwrap();
-            let z1 =
-                biphasic::confined1d::nodes_of(&paper_setup(&[("discretisation.nodes", "641")]));
+            let z1 = &col.z;
             let interp = |v: &[f64], z: f64| {
                 let i = z1.partition_point(|&zz| zz <= z).clamp(1, z1.len() - 1);
                 let w = (z - z1[i - 1]) / (z1[i] - z1[i - 1]);

@@ -110,7 +110,7 @@ fn time_means_keep_three_digits() {
 fn every_profile_column_is_right_at_defaults() {
     // The steepest law of the study at both of its conductivities, and
     // Darcy: profiles.csv at the ramp's end, just after it, and the hold.
-    use biphasic::confined1d::{nodes_of, profile_errors};
+    use biphasic::confined1d::profile_errors;
     for (flow, beta, k) in [
         ("forchheimer", "coles-hartman", "1e-15"),
         ("forchheimer", "coles-hartman", "1e-13"),
@@ -122,17 +122,10 @@ fn every_profile_column_is_right_at_defaults() {
             ("conductivity.k0R", k),
             ("output.times", "[0.2,5.0,10.0,10.5,17.5,100.0]"),
         ];
-        let setup = paper_setup(&base);
-        let d = run_ok(&setup);
+        let d = run_ok(&paper_setup(&base));
         let fine: Vec<_> = base.iter().chain(CONVERGED.iter()).copied().collect();
-        let fine_setup = paper_setup(&fine);
-        let r = run_ok(&fine_setup);
-        let (column, err, t) = profile_errors(
-            &d.profiles,
-            &nodes_of(&setup),
-            &r.profiles,
-            &nodes_of(&fine_setup),
-        );
+        let r = run_ok(&paper_setup(&fine));
+        let (column, err, t) = profile_errors(&d.profiles, &d.z, &r.profiles, &r.z);
         println!("{flow} {beta} {k}: worst profile column {column} at {t} s: {err:.1e}");
         // 0.5% of the column's largest value (J absolute): the bar.
         // Measured ≤ 1.3e-3; the three-point nodal gradient used before left
@@ -184,4 +177,53 @@ fn early_output_times_are_right_at_defaults() {
             }
         }
     }
+}
+
+#[test]
+fn a_thin_forchheimer_layer_refines_the_top_at_defaults() {
+    // Coles–Hartman at k0R = 1e-15: f ≈ 0.01 at the drained top keeps the
+    // layer there 11.5 nm thick at 1e-4 s, half the default top cell, and
+    // u_top was 19.5% off (outflow 11.5%), 5% at 1e-3 s, 1.2% at 1e-2 s.
+    // The default grid now refines its top for the output times (twice
+    // here, to 0.39 nm); measured ≤ 3.5e-4 from 1e-4 s. The reference has
+    // a top cell of 42 pm (4801 nodes, grading 1e4) and rtol 1e-8. The
+    // bar, 2e-3, is the early-times test's, 100× below the old first row.
+    let times = "[1e-4,1e-3,1e-2,0.1,1.0,10.0]";
+    let base = [
+        ("forchheimer.beta", "coles-hartman"),
+        ("conductivity.k0R", "1e-15"),
+        ("output.times", times),
+    ];
+    let d = run_ok(&paper_setup(&base));
+    assert!(
+        d.grid.refinements >= 1 && d.grid.unresolved_outputs.is_empty(),
+        "{:?}",
+        d.grid
+    );
+    let mut fine = base.to_vec();
+    fine.extend([
+        ("discretisation.nodes", "4801"),
+        ("discretisation.grading", "1e4"),
+        ("time.rtol", "1e-8"),
+    ]);
+    let r = run_ok(&paper_setup(&fine));
+    for t in [1e-4, 1e-3, 1e-2, 0.1, 1.0, 10.0] {
+        let (a, b) = (at(&d.history, t), at(&r.history, t));
+        for (name, va, vb) in [
+            ("u_top", a.top_displacement, b.top_displacement),
+            ("outflow", a.top_outflow, b.top_outflow),
+        ] {
+            let e = (va - vb).abs() / vb.abs();
+            println!("t = {t:e}: {name} {e:.1e}");
+            assert!(e < 2e-3, "{name} at t = {t:e} s off by {e:.2e}");
+        }
+    }
+    // A grid the case sets is the case's: not refined, and its output
+    // times on too few cells are named (14 cells at 10 s).
+    let mut own = base.to_vec();
+    own.push(("discretisation.nodes", "201"));
+    let o = run_ok(&paper_setup(&own));
+    assert_eq!(o.grid.refinements, 0);
+    let named: Vec<f64> = o.grid.unresolved_outputs.iter().map(|u| u.0).collect();
+    assert_eq!(named, [1e-4, 1e-3, 1e-2, 0.1, 1.0, 10.0], "{:?}", o.grid);
 }

@@ -46,11 +46,9 @@ pub fn bench(path: &Path, repeat: usize, set: &[(String, String)]) -> Result<()>
                 .map(|(k, v)| (k.to_string(), v.to_string())),
         )
         .collect();
-    let reference: Vec<(confined1d::Run, Vec<f64>)> = study
+    let reference: Vec<confined1d::Run> = study
         .par_iter()
-        .map(|(l, k, _)| {
-            build(l, *k, &fine).map(|s| (confined1d::run(&s), confined1d::nodes_of(&s)))
-        })
+        .map(|(l, k, _)| build(l, *k, &fine).map(|s| confined1d::run(&s)))
         .collect::<Result<_>>()?;
 
     println!(
@@ -100,7 +98,7 @@ pub fn bench(path: &Path, repeat: usize, set: &[(String, String)]) -> Result<()>
     let mut worst_means: f64 = 0.0;
     let mut worst_where = (0.0f64, String::new());
     let mut worst_profile = (0.0f64, String::new());
-    for (((l, k, s), r), (rf, z_ref)) in study.iter().zip(&runs).zip(&reference) {
+    for (((l, k, s), r), rf) in study.iter().zip(&runs).zip(&reference) {
         if let Some(e) = r.failure.as_ref().or(rf.failure.as_ref()) {
             return Err(Error::BenchRun {
                 run: format!("{l}, k0R = {k:e}"),
@@ -108,8 +106,7 @@ pub fn bench(path: &Path, repeat: usize, set: &[(String, String)]) -> Result<()>
             });
         }
         let e = confined1d::history_errors(&r.history, &rf.history, &times(s));
-        let (column, err, t) =
-            confined1d::profile_errors(&r.profiles, &confined1d::nodes_of(s), &rf.profiles, z_ref);
+        let (column, err, t) = confined1d::profile_errors(&r.profiles, &r.z, &rf.profiles, &rf.z);
         if err > worst_profile.0 {
             worst_profile = (err, format!("{column} of {l}, k0R = {k:e}, at t = {t} s"));
         }

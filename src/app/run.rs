@@ -14,8 +14,14 @@ pub fn setup_of(loaded: &LoadedCase) -> Result<Setup> {
 
 /// Write a run's files; a failed run keeps its rows and reports its error.
 pub fn finish(setup: &Setup, run: &confined1d::Run, out: &Path, case: &case::Case) -> Result<()> {
-    let z = confined1d::nodes_of(setup);
-    io::write_run(out, run, &z, setup.t_end, confined1d::steady_j(setup), case)
+    io::write_run(
+        out,
+        run,
+        &run.z,
+        setup.t_end,
+        confined1d::steady_j(setup),
+        case,
+    )
 }
 
 pub fn run_case(
@@ -81,7 +87,7 @@ pub fn run_case(
     let _signals = crate::signals::Guard::install();
     io::write_running_summary(out, setup.t_end, &loaded.case)?;
     let mut stream = io::HistoryStream::create(out, io::HistoryColumns::paper());
-    let run = confined1d::run_observed(&setup, &mut |row| stream.push(row, &[]));
+    let run = confined1d::run_observed(&setup, &mut stream);
     let written = finish(&setup, &run, out, &loaded.case);
     // The first I/O error is the one reported (a later one masked it).
     if let Some(e) = stream.error.take() {
@@ -97,6 +103,9 @@ pub fn run_case(
         run.stats.newton_iterations,
         run.wall_seconds * 1e3
     ));
+    for line in grid_lines(&run.grid) {
+        report.line(line);
+    }
     for r in &run.history {
         report.detail(format!(
             "  t = {:.6e} s: u_top = {:.6e} m, outflow = {:.6e} m/s, J(0) = {:.6}, <f> = {:.5}",
@@ -128,4 +137,56 @@ pub fn run_case(
     ));
     report.write_log(out)?;
     run.failure.map_or(Ok(()), Err)
+}
+
+/// What the run says of its grid: a refinement of the top, output times
+/// it could not resolve, and the early rows that are the grid's.
+pub fn grid_lines(g: &confined1d::GridReport) -> Vec<String> {
+    use crate::app::units::si;
+    let min = confined1d::FRONT_CELLS_MIN;
+    // an output time as the case gives it; a step's time to 7 digits
+    let given = crate::app::setup::short;
+    let step_time = |t: f64| given(format!("{t:.6e}").parse().unwrap_or(t));
+    let mut lines = Vec::new();
+    if let Some((t, cells)) = g.refined_for {
+        lines.push(format!(
+            "  grid: the top cell refined to {} ({} nodes, {} refinement{}): at the output time \
+             {} s the drained top's layer lay on {:.1} cells of the grid before, fewer than \
+             {min}",
+            si(g.top_cell, "m"),
+            g.nodes,
+            g.refinements,
+            if g.refinements == 1 { "" } else { "s" },
+            given(t),
+            cells
+        ));
+    }
+    if !g.unresolved_outputs.is_empty() {
+        let times: Vec<String> = g
+            .unresolved_outputs
+            .iter()
+            .map(|&(t, c)| format!("{} s ({c:.1} cells)", given(t)))
+            .collect();
+        lines.push(format!(
+            "warning: at {} the drained top's layer lies on fewer than {min} cells of the grid \
+             (top cell {}): those rows are the grid's (~1e-3 off at 16 cells, 5e-3 at 6, \
+             tens of % on one); {}",
+            times.join(", "),
+            si(g.top_cell, "m"),
+            if g.refinements > 0 {
+                "the run refined the top as far as it does"
+            } else {
+                "remove discretisation.nodes and .grading to let the run refine the top, or \
+                 refine it yourself"
+            }
+        ));
+    }
+    if let Some(t) = g.coarse_until {
+        lines.push(format!(
+            "  note: history rows up to t = {} s have the drained top's layer on fewer \
+             than {min} cells (grid-limited; rows at the output times are checked)",
+            step_time(t)
+        ));
+    }
+    lines
 }

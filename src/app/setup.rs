@@ -975,6 +975,9 @@ impl Case {
             rtol: self.time.rtol.unwrap_or(DEFAULT_RTOL_1D),
             atol: self.time.atol,
             output_times: self.output.times.clone(),
+            refine_top: scheme == Scheme::Conservative
+                && d.nodes == DEFAULT_NODES
+                && d.grading.is_none(),
         })
     }
 

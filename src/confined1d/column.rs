@@ -537,6 +537,32 @@ impl ColumnModel {
         }
     }
 
+    /// How many top cells deep the drained top's boundary layer reaches
+    /// at `(t, y)` ([`front_cells`](super::grid::front_cells)); infinite
+    /// under displacement control.
+    ///
+    /// DESIGN: a traction fixes J at the drained top, and a change of it
+    /// starts a layer there. A platen prescribes the outflow instead, and
+    /// its top node is an unknown: when the platen stops, the top cell's
+    /// gradient vanishes with the flow, and the measure reported one cell
+    /// on any grid (3 pm after three refinements, where a 160-point table
+    /// drive that ran before then failed), while the reaction was within
+    /// 8e-4 of the converged column on the default grid.
+    pub fn front_cells(&self, t: f64, y: &[f64]) -> Result<f64, StepFailure> {
+        if let TopLoad::Displacement(_) = self.top {
+            return Ok(f64::INFINITY);
+        }
+        let n = self.top_node();
+        let j_top = self.top_j(t)?;
+        Ok(super::grid::front_cells(&self.z, |j| {
+            if j < n {
+                1.0 + y[j]
+            } else {
+                j_top
+            }
+        }))
+    }
+
     /// Every reported quantity at `(t, y)`.
     pub fn snapshot(&self, t: f64, y: &[f64], rate: &[f64]) -> Result<Snapshot, StepFailure> {
         let mut J = Vec::new();

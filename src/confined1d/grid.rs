@@ -39,6 +39,48 @@ pub fn graded_nodes(length: f64, nodes: usize, grading: f64) -> Vec<f64> {
     z
 }
 
+/// How deep the drained top's boundary layer reaches, in top cells: going
+/// down from the top cell, the depth at which the strain's gradient first
+/// falls to half its value in the top cell (cell midpoints, linear
+/// between them). `j(i)` is J at node `i` of `z`. Infinite when the top
+/// cell has no gradient (at rest, or drained): then there is no layer.
+///
+/// DESIGN: this is the measure the 1D grid is refined by (see
+/// `confined1d::run`). A gradient, not the strain's departure from the
+/// top, because a load that changes again starts a new layer on top of
+/// the old one: a jump at 50 s left the outflow 63% off at 50.001 s while
+/// the departure's half-depth, the old layer's, was deep. Measured
+/// against converged columns (4801 nodes, top cell 42 pm, rtol 1e-8), the
+/// error of u_top and of the outflow at an output time follows it
+/// whatever the law (see [`crate::confined1d::FRONT_CELLS_MIN`]). Under
+/// strong Forchheimer flow the layer is far thinner than the
+/// consolidation front, since f ≈ 0.01 at the top slows the flow there
+/// (Coles–Hartman at k0R = 1e-15: u_top was 19% off at 1e-4 s on the
+/// default 21 nm top cell).
+pub fn front_cells(z: &[f64], j: impl Fn(usize) -> f64) -> f64 {
+    let n = z.len() - 1;
+    let top_cell = z[n] - z[n - 1];
+    let gradient = |i: usize| ((j(i + 1) - j(i)) / (z[i + 1] - z[i])).abs();
+    let depth = |i: usize| z[n] - 0.5 * (z[i] + z[i + 1]);
+    let g_top = gradient(n - 1);
+    // Below round-off of J ≈ 1 over the cell the column is uniform there.
+    if !(g_top * top_cell > 1e-13) {
+        return f64::INFINITY;
+    }
+    let half = 0.5 * g_top;
+    let mut above = g_top; // the gradient of cell i + 1
+    for i in (0..n - 1).rev() {
+        let g = gradient(i);
+        if g <= half {
+            let (d1, d0) = (depth(i + 1), depth(i));
+            return (d1 + (d0 - d1) * (above - half) / (above - g)) / top_cell;
+        }
+        above = g;
+    }
+    // The gradient holds to the bottom: the layer is the column.
+    z[n] / top_cell
+}
+
 /// Weights `w` with `Σ w_i y(x_i) ≈ y'(at)`, exact for polynomials of degree
 /// below `x.len()`, on any distinct points: Fornberg's recursion (Math.
 /// Comp. 51, 1988) for the first derivative.
@@ -142,6 +184,28 @@ mod tests {
             assert!((top_cell_fraction(n, g) / target - 1.0).abs() < 1e-7, "{n}");
         }
         assert_eq!(default_grading(100_001, 1000.0, 161), 1.0);
+    }
+
+    #[test]
+    fn front_cells_measures_the_top_layer() {
+        // A uniform grid of 10 cells; J falls toward the top with a
+        // gradient of 4, 4, 2, 0, … (cells from the top): half the top
+        // cell's is reached at the third cell's midpoint, 2 cells below
+        // the top cell's.
+        let z: Vec<f64> = (0..=10).map(|i| i as f64 * 0.1).collect();
+        let drop = [0.4, 0.4, 0.4, 0.4, 0.4, 0.4, 0.4, 0.4, 0.6, 1.0];
+        let j = |i: usize| 1.0 - 1e-3 * if i == 10 { 1.4 } else { drop[i] };
+        // gradients (per cell 0.1): top 4e-3, then 4e-3, 2e-3, 0, …
+        let c = front_cells(&z, j);
+        assert!((c - 2.5).abs() < 1e-9, "{c}");
+        assert!(front_cells(&z, |_| 0.9).is_infinite());
+        // A jump on the top cell alone: the layer is half a cell deep, less
+        // than the next midpoint (1.5 cells) interpolated to 1 cell.
+        let step = |i: usize| if i == 10 { 0.99 } else { 1.0 };
+        assert!((front_cells(&z, step) - 1.0).abs() < 1e-9);
+        // A new layer on an old one: a steep top cell over a gentle slope.
+        let layered = |i: usize| 1.0 - 1e-4 * i as f64 - if i == 10 { 1e-2 } else { 0.0 };
+        assert!(front_cells(&z, layered) < 1.01);
     }
 
     #[test]

@@ -37,5 +37,8 @@ mod run;
 
 pub use column::{ColumnModel, Snapshot};
 pub use compare::{history_errors, profile_errors, HistoryErrors};
-pub use grid::{default_grading, graded_nodes};
-pub use run::{nodes_of, run, run_observed, steady_j, HistoryRow, Profile, Run, Scheme, Setup};
+pub use grid::{default_grading, front_cells, graded_nodes};
+pub use run::{
+    run, run_observed, steady_j, GridReport, HistoryRow, Profile, Rows, Run, Scheme, Setup,
+    FRONT_CELLS_MIN,
+};

@@ -1,7 +1,7 @@
 //! One 1D run: time integration, history rows, profiles and time–space means.
 
 use super::column::{ColumnModel, ColumnOde, Snapshot};
-use super::grid::graded_nodes;
+use super::grid::{graded_nodes, MAX_GROWTH};
 use crate::error::Error;
 use crate::load::TopLoad;
 use crate::material::Mixture;
@@ -36,6 +36,9 @@ pub struct Setup {
     pub atol: f64,
     /// times (s) at which profiles are written; each is stepped onto
     pub output_times: Vec<f64>,
+    /// the grid is the default one, which a run refines at the top where an
+    /// output time asks for it (see [`run_observed`])
+    pub refine_top: bool,
 }
 
 /// One row of history.csv.
@@ -69,6 +72,12 @@ pub struct Run {
     pub wall_seconds: f64,
     /// `None` when the run reached t_end.
     pub failure: Option<Error>,
+    /// the nodes the run was on
+    pub z: Vec<f64>,
+    pub grid: GridReport,
+    /// the output time at which a run that may refine stopped, and the
+    /// cells its top layer lay on
+    refine: Option<(f64, f64)>,
 }
 
 fn to_error(t: f64, step: usize, h: f64, h_min: f64, failure: StepFailure) -> Error {
@@ -111,18 +120,127 @@ fn to_error(t: f64, step: usize, h: f64, h_min: f64, failure: StepFailure) -> Er
     }
 }
 
+/// Where a run's history rows go as they are made.
+pub trait Rows {
+    fn row(&mut self, row: &HistoryRow);
+    /// The rows so far are void: the run starts again on a finer grid.
+    fn restart(&mut self);
+}
+
+/// Rows kept nowhere but in the [`Run`].
+struct Discard;
+
+impl Rows for Discard {
+    fn row(&mut self, _: &HistoryRow) {}
+    fn restart(&mut self) {}
+}
+
 /// Run the column. Never panics on a failed solve: the rows computed so far
 /// are returned with the failure.
 pub fn run(setup: &Setup) -> Run {
-    run_observed(setup, &mut |_| {})
+    run_observed(setup, &mut Discard)
 }
 
-/// [`run`], handing every history row to `on_row` as it is made (the CLI
+/// The fewest top cells the drained top's boundary layer may lie on at an
+/// output time ([`front_cells`]). Measured on the default grid against
+/// converged columns, the worse of u_top and the outflow: a ramp's start
+/// 1.1e-3 at 8.8 cells (Coles–Hartman, 1e-15) and 1.2e-3 at 12.3 (Darcy,
+/// 1e-15); a new layer after a load jump or an unloading 1.5e-3 at 11.8
+/// and 1.7e-3 at 14 cells, 4e-3 to 6e-3 at 5–7 cells, and 0.3 to 0.8 on
+/// one cell (the outflow just after the jump). 16 cells leave about 1e-3.
+pub const FRONT_CELLS_MIN: f64 = 16.0;
+
+/// The cells a refinement aims the layer at, above [`FRONT_CELLS_MIN`]:
+/// the coarse grid's measure overstates a thin layer, and a refinement
+/// that falls short costs another run.
+const FRONT_CELLS_TARGET: f64 = 24.0;
+
+/// Refinements of the top a run makes at most.
+const MAX_REFINEMENTS: usize = 4;
+
+/// The finest top cell a refinement makes, as a fraction of L (2 pm of the
+/// paper's 2 mm, far below the default 21 nm; the node coordinates near L
+/// still differ by 10⁷ rounding units).
+const FINEST_TOP_CELL: f64 = 1e-9;
+
+/// How the run's grid came to be, and where it was too coarse.
+#[derive(Clone, Debug, Default)]
+pub struct GridReport {
+    pub nodes: usize,
+    pub grading: f64,
+    /// the top cell (m)
+    pub top_cell: f64,
+    /// refinements of the top (0 when the first grid resolved every output)
+    pub refinements: usize,
+    /// the output time that asked for the last refinement, and the cells
+    /// the layer lay on there before it
+    pub refined_for: Option<(f64, f64)>,
+    /// output times at which the layer lies on fewer than
+    /// [`FRONT_CELLS_MIN`] cells, with their cells: a grid the case set, or
+    /// one refined as far as a run refines
+    pub unresolved_outputs: Vec<(f64, f64)>,
+    /// the last accepted time whose layer lay on fewer than
+    /// [`FRONT_CELLS_MIN`] cells: history rows up to it are grid-limited
+    pub coarse_until: Option<f64>,
+}
+
+/// [`run`], handing every history row to `rows` as it is made (the CLI
 /// streams them to history.csv), and stopping between steps when a signal
 /// asked for it (see [`crate::signals`]).
-pub fn run_observed(setup: &Setup, on_row: &mut dyn FnMut(&HistoryRow)) -> Run {
+///
+/// DESIGN (the grid follows the output times): every output time's row is
+/// only as right as the grid resolves the drained top's boundary layer
+/// there ([`front_cells`]). With the default grid (`Setup::refine_top`)
+/// a run whose layer lies on fewer than [`FRONT_CELLS_MIN`] cells at an
+/// output time stops there, refines the top cell (more nodes at the same
+/// 10% growth, the interior unchanged) and starts again, at most
+/// [`MAX_REFINEMENTS`] times. The layer thickens with time, so what asks
+/// for it are early output times (1e-4 s of Coles–Hartman at k0R = 1e-15:
+/// u_top 19% off on the 21 nm top cell) or times just after a load jump,
+/// and the stopped run is short. A grid the case set is not changed: its
+/// unresolved output times are reported.
+pub fn run_observed(setup: &Setup, rows: &mut dyn Rows) -> Run {
     let clock = std::time::Instant::now();
-    let z = graded_nodes(setup.length, setup.nodes, setup.grading);
+    let (mut nodes, mut grading) = (setup.nodes, setup.grading);
+    let mut refinements = 0;
+    let mut refined_for = None;
+    loop {
+        let z = graded_nodes(setup.length, nodes, grading);
+        let top_cell = z[nodes - 1] - z[nodes - 2];
+        let may_refine = setup.refine_top
+            && refinements < MAX_REFINEMENTS
+            && top_cell > 2.0 * FINEST_TOP_CELL * setup.length;
+        let mut run = run_on(setup, z, rows, may_refine);
+        match run.refine {
+            Some((t, cells)) => {
+                // A layer of `cells` top cells wants a top cell
+                // cells/TARGET as large; each refinement at least halves it.
+                let finest = FINEST_TOP_CELL * setup.length / top_cell;
+                let factor = (cells / FRONT_CELLS_TARGET)
+                    .clamp(1.0 / 64.0, 0.5)
+                    .max(finest);
+                nodes += (1.0 / factor).ln().div_euclid(MAX_GROWTH.ln()) as usize + 1;
+                grading /= factor;
+                refinements += 1;
+                refined_for = Some((t, cells));
+                rows.restart();
+            }
+            None => {
+                run.grid.nodes = nodes;
+                run.grid.grading = grading;
+                run.grid.top_cell = top_cell;
+                run.grid.refinements = refinements;
+                run.grid.refined_for = refined_for;
+                run.wall_seconds = clock.elapsed().as_secs_f64();
+                return run;
+            }
+        }
+    }
+}
+
+/// One run on the nodes `z`. With `may_refine`, the first output time at
+/// which the top's layer lies on too few cells stops it (`Run::refine`).
+fn run_on(setup: &Setup, z: Vec<f64>, rows: &mut dyn Rows, may_refine: bool) -> Run {
     let model = ColumnModel::new(setup.mixture.clone(), setup.load.clone(), setup.scheme, z);
     let t_end = setup.t_end;
 
@@ -146,6 +264,8 @@ pub fn run_observed(setup: &Setup, on_row: &mut dyn FnMut(&HistoryRow)) -> Run {
     let mut integral_beta = 0.0;
     let mut t_reached = 0.0;
     let mut observe_error: Option<StepFailure> = None;
+    let mut refine = None;
+    let mut grid = GridReport::default();
 
     let mut ode = ColumnOde::new(&model);
     // The first row's means come from a right-hand side at the start.
@@ -161,7 +281,7 @@ pub fn run_observed(setup: &Setup, on_row: &mut dyn FnMut(&HistoryRow)) -> Run {
         Ok((row0, s0)) => {
             let mut last_means = (row0.mean_f, row0.mean_beta.unwrap_or(0.0));
             history.push(row0);
-            on_row(&history[0]);
+            rows.row(&history[0]);
             if is_output(0.0) {
                 profiles.push(s0);
             }
@@ -188,12 +308,23 @@ pub fn run_observed(setup: &Setup, on_row: &mut dyn FnMut(&HistoryRow)) -> Run {
                 });
                 match observed {
                     Ok((row, profile)) => {
+                        let cells = model.front_cells(t_new, y_new).unwrap_or(f64::INFINITY);
+                        if cells < FRONT_CELLS_MIN {
+                            grid.coarse_until = Some(t_new);
+                            if profile.is_some() {
+                                if may_refine {
+                                    refine = Some((t_new, cells));
+                                    return false;
+                                }
+                                grid.unresolved_outputs.push((t_new, cells));
+                            }
+                        }
                         let means = (row.mean_f, row.mean_beta.unwrap_or(0.0));
                         integral_f += 0.5 * step.h * (last_means.0 + means.0);
                         integral_beta += 0.5 * step.h * (last_means.1 + means.1);
                         last_means = means;
                         history.push(row);
-                        on_row(history.last().expect("just pushed"));
+                        rows.row(history.last().expect("just pushed"));
                         profiles.extend(profile);
                     }
                     Err(e) => {
@@ -209,6 +340,7 @@ pub fn run_observed(setup: &Setup, on_row: &mut dyn FnMut(&HistoryRow)) -> Run {
     };
 
     let failure = match (result, observe_error) {
+        _ if refine.is_some() => None,
         (Err((t, h, e)), _) => Some(to_error(t, stats.steps, h, options.h_min, e)),
         (Ok(()), Some(e)) => Some(to_error(t_reached, stats.steps, 0.0, options.h_min, e)),
         (Ok(()), None) => None,
@@ -221,8 +353,11 @@ pub fn run_observed(setup: &Setup, on_row: &mut dyn FnMut(&HistoryRow)) -> Run {
         mean_f,
         mean_beta,
         stats,
-        wall_seconds: clock.elapsed().as_secs_f64(),
+        wall_seconds: 0.0,
         failure,
+        z: model.z.clone(),
+        grid,
+        refine,
     }
 }
 
@@ -240,11 +375,6 @@ pub fn steady_j(setup: &Setup) -> Option<f64> {
         vec![0.0, 0.5 * setup.length, setup.length],
     );
     model.top_j(setup.t_end).ok()
-}
-
-/// Node coordinates of a setup's grid.
-pub fn nodes_of(setup: &Setup) -> Vec<f64> {
-    graded_nodes(setup.length, setup.nodes, setup.grading)
 }
 
 /// The smallest step before a run gives up: 1e-12 of t_end, or 1e-3 of the

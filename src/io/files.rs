@@ -258,6 +258,20 @@ pub fn write_run<C: serde::Serialize>(
     details.insert("j_steady".into(), j_steady.into());
     details.insert("jacobians".into(), run.stats.jacobians.into());
     details.insert("nodes".into(), z.len().into());
+    let g = &run.grid;
+    details.insert(
+        "grid".into(),
+        serde_json::json!({
+            "grading": g.grading,
+            "top_cell_m": g.top_cell,
+            "top_refinements": g.refinements,
+            "refined_for": g.refined_for.map(|(t, cells)| serde_json::json!({"t": t, "front_cells": cells})),
+            "unresolved_outputs": g.unresolved_outputs.iter()
+                .map(|&(t, cells)| serde_json::json!({"t": t, "front_cells": cells}))
+                .collect::<Vec<_>>(),
+            "rows_grid_limited_until": g.coarse_until,
+        }),
+    );
     let summary = Summary {
         status: status_of(run.failure.as_ref()),
         error: run.failure.as_ref().map(|e| e.to_string()),

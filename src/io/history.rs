@@ -102,22 +102,26 @@ pub struct HistoryStream {
 
 impl HistoryStream {
     pub fn create(dir: &Path, columns: HistoryColumns) -> Self {
-        let path = dir.join("history.csv");
         let mut stream = HistoryStream {
             file: None,
-            path: path.clone(),
+            path: dir.join("history.csv"),
             columns,
             error: None,
         };
-        match std::fs::File::create(&path) {
-            Ok(f) => {
-                stream.file = Some(f);
-                let header = stream.columns.header();
-                stream.write(&header);
-            }
-            Err(e) => stream.error = Some(Error::io(&path, e)),
-        }
+        stream.start();
         stream
+    }
+
+    /// An empty file with the header (an earlier one truncated).
+    fn start(&mut self) {
+        match std::fs::File::create(&self.path) {
+            Ok(f) => {
+                self.file = Some(f);
+                let header = self.columns.header();
+                self.write(&header);
+            }
+            Err(e) => self.error = Some(Error::io(&self.path, e)),
+        }
     }
 
     fn write(&mut self, line: &str) {
@@ -134,6 +138,18 @@ impl HistoryStream {
         let mut line = String::new();
         self.columns.push_line(&mut line, row, extra);
         self.write(&line);
+    }
+}
+
+/// A 1D run's rows, which it voids when it starts again on a finer grid.
+impl crate::confined1d::Rows for HistoryStream {
+    fn row(&mut self, row: &HistoryRow) {
+        self.push(row, &[]);
+    }
+    fn restart(&mut self) {
+        if self.error.is_none() {
+            self.start();
+        }
     }
 }
 
@@ -242,5 +258,24 @@ mod tests {
         let lines: Vec<&str> = s.lines().collect();
         assert_eq!(lines[0], format!("{HISTORY_HEADER},dt,newton_iterations"));
         assert_eq!(lines[1], "2e0,-1e5,-1.5e-7,,0e0,1e0,2.5e0,1e0,,5e-1,3");
+    }
+
+    #[test]
+    fn a_restarted_stream_holds_only_the_new_rows() {
+        use crate::confined1d::Rows;
+        let dir = std::env::temp_dir().join(format!("biphasic-stream-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut stream = HistoryStream::create(&dir, HistoryColumns::paper());
+        stream.row(&row(1.0));
+        stream.row(&row(2.0));
+        stream.restart();
+        stream.row(&row(1.5));
+        drop(stream);
+        let text = std::fs::read_to_string(dir.join("history.csv")).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert_eq!(
+            text,
+            format!("{HISTORY_HEADER}\n1.5e0,-1e5,-1.5e-7,,0e0,1e0,2.5e0,1e0,\n")
+        );
     }
 }

@@ -36,7 +36,7 @@ pub fn paper_setup(o: &[(&str, &str)]) -> Setup {
 pub fn run_ok(setup: &Setup) -> Run {
     let r = confined1d::run(setup);
     if let Some(e) = &r.failure {
-        panic!("run failed: {e}");
+        panic!("run failed: {e} ({:?})", r.grid);
     }
     r
 }
