@@ -198,6 +198,17 @@ fn a_3d_depth_profile_outside_the_mesh_is_warned() {
         &profile("[0.0, 2e-3]"),
     ]);
     assert!(!out.contains("is not within the mesh"), "{out}");
+    // The default mesh resolves the 100× profile (below 1.22× per
+    // element); the coarse one (5.4×) had J(0) = 1.012 under compression.
+    assert!(!out.contains("within one element"), "{out}");
+    let (_, out) = check(&[
+        "cases/paper/cylinder_confined.toml",
+        "--set",
+        &profile("[0.0, 2e-3]"),
+        "--set",
+        "mesh.file=\"../../meshes/cylinder_coarse.msh\"",
+    ]);
+    assert!(out.contains("the profile changes k0R up to 5.381× within one element"), "{out}");
 }
 
 #[test]

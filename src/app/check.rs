@@ -802,6 +802,7 @@ pub fn case_warnings_3d(s: &Setup3d) -> Vec<String> {
         }
     }
     w.extend(unused_load);
+    w.extend(coarse_k0_profile(s));
     w.extend(compacting_displacements(s));
     w.extend(pulling_platens(s));
     w.extend(tilting_dead_loads(s));
@@ -878,6 +879,59 @@ pub fn case_warnings_3d(s: &Setup3d) -> Vec<String> {
     }
     w
 }
+
+/// The most a k0R profile changes within one element, if more than
+/// [`K0_RATIO_PER_ELEMENT`]: the mesh then resolves the profile coarsely.
+///
+/// DESIGN: the pressure is linear in an element (P1) and k0R enters its
+/// flow at the quadrature points; where k0R changes several-fold across
+/// an element the pressure there cannot follow. Under the 100×
+/// exponential depth profile of `confined_1d_depth.toml`, the coarse
+/// cylinder (up to 5.4× within an element) had J(0) = 1.012 at 100 s
+/// under compression, psc(0) in tension and p(0) 5% above the load, and
+/// the medium one (2.4×) J(0) = 1.0012, while u_top and the outflow
+/// agreed with the 1D column to 0.1% on both; the default graded mesh
+/// (below 1.22×) has J(0) = 0.9980 against 1D's 0.9979.
+fn coarse_k0_profile(s: &Setup3d) -> Vec<String> {
+    let mut worst: Option<(f64, usize)> = None;
+    for (e, tet) in s.mesh.tets.iter().enumerate() {
+        let k0 = &s.mixture_of(e).conductivity.k0R;
+        if matches!(k0, K0Profile::Constant(_) | K0Profile::PerElement { .. }) {
+            continue;
+        }
+        let (lo, hi) = tet[..4].iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &v| {
+            let k = k0.at(&s.mesh.nodes[v]);
+            (lo.min(k), hi.max(k))
+        });
+        let ratio = hi / lo;
+        if ratio > worst.map_or(K0_RATIO_PER_ELEMENT, |w| w.0) {
+            worst = Some((ratio, e));
+        }
+    }
+    let Some((ratio, e)) = worst else {
+        return Vec::new();
+    };
+    let centre = s.mesh.tets[e][..4]
+        .iter()
+        .fold(nalgebra::Vector3::zeros(), |c, &v| c + s.mesh.nodes[v] * 0.25);
+    vec![format!(
+        "conductivity.k0R: the profile changes k0R up to {}× within one element (gmsh element \
+         {} at ({}, {}, {}) m): the mesh resolves it coarsely, and the pressure and strain \
+         where it changes fastest can be off (the coarse cylinder at 5.4× per element: J(0) \
+         = 1.012 under compression, against 0.998 in 1D; u_top and the outflow were right); \
+         refine the mesh along the profile, to below {K0_RATIO_PER_ELEMENT}× per element",
+        sig4(ratio),
+        s.mesh.tet_ids[e],
+        sig4(centre.x),
+        sig4(centre.y),
+        sig4(centre.z)
+    )]
+}
+
+/// The largest change of k0R within one element a profile is resolved
+/// by: the default cylinder takes the shipped 100× depth profile at below
+/// 1.22× per element and agrees with 1D; the medium one at 2.4× does not.
+const K0_RATIO_PER_ELEMENT: f64 = 1.5;
 
 /// The case's flow law, for the heading: its regions' own if they
 /// differ (a Darcy bone under Forchheimer cartilage was headed by the
