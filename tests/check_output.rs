@@ -208,7 +208,10 @@ fn a_3d_depth_profile_outside_the_mesh_is_warned() {
         "--set",
         "mesh.file=\"../../meshes/cylinder_coarse.msh\"",
     ]);
-    assert!(out.contains("the profile changes k0R up to 5.381× within one element"), "{out}");
+    assert!(
+        out.contains("the profile changes k0R up to 5.381× within one element"),
+        "{out}"
+    );
 }
 
 #[test]

@@ -899,10 +899,12 @@ fn coarse_k0_profile(s: &Setup3d) -> Vec<String> {
         if matches!(k0, K0Profile::Constant(_) | K0Profile::PerElement { .. }) {
             continue;
         }
-        let (lo, hi) = tet[..4].iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &v| {
-            let k = k0.at(&s.mesh.nodes[v]);
-            (lo.min(k), hi.max(k))
-        });
+        let (lo, hi) = tet[..4]
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(lo, hi), &v| {
+                let k = k0.at(&s.mesh.nodes[v]);
+                (lo.min(k), hi.max(k))
+            });
         let ratio = hi / lo;
         if ratio > worst.map_or(K0_RATIO_PER_ELEMENT, |w| w.0) {
             worst = Some((ratio, e));
@@ -913,7 +915,9 @@ fn coarse_k0_profile(s: &Setup3d) -> Vec<String> {
     };
     let centre = s.mesh.tets[e][..4]
         .iter()
-        .fold(nalgebra::Vector3::zeros(), |c, &v| c + s.mesh.nodes[v] * 0.25);
+        .fold(nalgebra::Vector3::zeros(), |c, &v| {
+            c + s.mesh.nodes[v] * 0.25
+        });
     vec![format!(
         "conductivity.k0R: the profile changes k0R up to {}× within one element (gmsh element \
          {} at ({}, {}, {}) m): the mesh resolves it coarsely, and the pressure and strain \

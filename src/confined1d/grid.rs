@@ -63,8 +63,13 @@ pub fn front_cells(z: &[f64], j: impl Fn(usize) -> f64) -> f64 {
     let gradient = |i: usize| ((j(i + 1) - j(i)) / (z[i + 1] - z[i])).abs();
     let depth = |i: usize| z[n] - 0.5 * (z[i] + z[i + 1]);
     let g_top = gradient(n - 1);
-    // Below round-off of J ≈ 1 over the cell the column is uniform there.
-    if !(g_top * top_cell > 1e-13) {
+    // A change of J over the top cell within rounding of the state is no
+    // layer: at k0R = 1e-3 the column drains as it is loaded, J varied by
+    // 1e-13 across the top cells at J = 0.8 and the noise asked for a
+    // refinement. A real layer changes J by a fair part of the top's
+    // strain over its top cells.
+    let noise = 1e-12f64.max(1e-7 * (j(n) - 1.0).abs());
+    if !(g_top * top_cell > noise) {
         return f64::INFINITY;
     }
     let half = 0.5 * g_top;
@@ -199,6 +204,8 @@ mod tests {
         let c = front_cells(&z, j);
         assert!((c - 2.5).abs() < 1e-9, "{c}");
         assert!(front_cells(&z, |_| 0.9).is_infinite());
+        // Rounding-level changes at a large strain are no layer.
+        assert!(front_cells(&z, |i| 0.8 + 1e-13 * i as f64).is_infinite());
         // A jump on the top cell alone: the layer is half a cell deep, less
         // than the next midpoint (1.5 cells) interpolated to 1 cell.
         let step = |i: usize| if i == 10 { 0.99 } else { 1.0 };
