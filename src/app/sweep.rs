@@ -119,6 +119,9 @@ pub struct SweepOutcome {
     figures: Figures,
     /// `Err` when the run failed or its files could not be written
     result: Result<()>,
+    /// what a 1D run's grid did ([`crate::app::run::grid_lines`]): a
+    /// refinement of its top, or output times it could not resolve
+    grid: Vec<String>,
 }
 
 /// A run's folder: `<law>_k0r<value>`, or `<law>_k0r-profile` for a case
@@ -181,6 +184,11 @@ pub fn sweep_1d(
                 k0r: *k,
                 figures: Figures::of(&run),
                 result: written.and(run.failure.map_or(Ok(()), Err)),
+                // The early rows' note is every run's: the table says enough.
+                grid: crate::app::run::grid_lines(&run.grid)
+                    .into_iter()
+                    .filter(|l| !l.trim_start().starts_with("note:"))
+                    .collect(),
             }
         })
         .collect();
@@ -291,6 +299,7 @@ pub fn sweep_3d(
             k0r: *k,
             figures,
             result,
+            grid: Vec::new(),
         });
         if stop {
             report.line(format!(
@@ -319,6 +328,7 @@ pub fn write_sweep(out: &Path, outcomes: Vec<SweepOutcome>, report: &mut Reporte
     ));
     let mut first_error = None;
     let count = outcomes.len();
+    let mut grids = Vec::new();
     for o in outcomes {
         let f = &o.figures;
         let law = &o.law;
@@ -354,9 +364,16 @@ pub fn write_sweep(out: &Path, outcomes: Vec<SweepOutcome>, report: &mut Reporte
             f.psc_bottom_end,
             status
         ));
+        for line in &o.grid {
+            let k = o.k0r.map_or("profile".into(), |k| format!("{k:e}"));
+            grids.push(format!("{law}, k0R = {k}: {}", line.trim_start()));
+        }
         if first_error.is_none() {
             first_error = o.result.err();
         }
+    }
+    for line in grids {
+        report.line(line);
     }
     io::write_atomic(&out.join("sweep.csv"), csv.as_bytes())?;
     report.line(format!(
