@@ -81,6 +81,25 @@ def differences(d3: pathlib.Path, d1: pathlib.Path) -> list[str]:
     return out
 
 
+def tilted_top(d3: pathlib.Path) -> str | None:
+    """Why the comparison does not apply to a 3D column whose top is not
+    normal to z: it samples the vertical line through the mesh's middle and
+    compares u_z, and on a column rotated 30°/20° it reported p 42% and
+    u_top 13% off while the solver's top.u_n matched the axis-aligned run to
+    1e-6 (the user trial of 2026-12-20)."""
+    h3 = results.history(d3)
+    if "top.u_n" not in h3 or "top.u_z" not in h3:
+        return None
+    un, uz = h3["top.u_n"][-1], h3["top.u_z"][-1]
+    if not (np.isfinite(un) and np.isfinite(uz)) or abs(un) == 0.0:
+        return None
+    if abs(abs(uz) - abs(un)) <= 1e-3 * abs(un):
+        return None
+    return (f"{d3}: the top's normal displacement (top.u_n = {un:.4g} m at the end) is not its u_z "
+            f"({uz:.4g} m): the mesh's column is not along z, and the axis profiles and top_displacement "
+            "compared below are not the column's; compare top.u_n with the 1D top_displacement instead")
+
+
 def compare(d3: pathlib.Path, d1: pathlib.Path, out: pathlib.Path) -> dict:
     report = {}
     prof1 = results.profiles(d1)
@@ -123,7 +142,11 @@ def compare(d3: pathlib.Path, d1: pathlib.Path, out: pathlib.Path) -> dict:
         # long steps would measure the interpolation, not the solvers.
         common = [(i, j) for i, t in enumerate(h3["t"]) for j in np.nonzero(np.abs(h1["t"] - t) <= 1e-9 * max(1.0, t))[0] if t > 0]
         diffs = [abs(h3[key][i] - h1[key][j]) for i, j in common if np.isfinite(h3[key][i])]
-        report[key] = float(max(diffs) / scale_of(h1[key])) if diffs else float("nan")
+        if diffs:
+            report[key] = float(max(diffs) / scale_of(h1[key]))
+        else:
+            # An empty column (no "top" group in the 3D mesh) printed "nan%".
+            report[key] = None
         ax.set(xlabel="t (s)", ylabel=label)
         ax.grid(True, alpha=0.3)
         ax.legend()
@@ -140,10 +163,19 @@ def main(argv=None) -> int:
     a = p.parse_args(argv)
     for d in differences(a.d3, a.d1):
         print(f"note: not the same problem, the differences below are not errors: {d}", file=sys.stderr)
+    for d in (a.d3, a.d1):
+        results.note_if_unfinished(d)
+    tilted = tilted_top(a.d3)
+    if tilted:
+        print(f"note: {tilted}", file=sys.stderr)
     report = compare(a.d3, a.d1, a.out)
     width = max(len(k) for k in report)
     for k, v in report.items():
-        print(f"{k:<{width}}  max difference {100 * v:.2f}%")
+        if v is None:
+            print(f"{k:<{width}}  not compared: the 3D run's column is empty (its mesh has no "
+                  "surface group named \"top\")")
+        else:
+            print(f"{k:<{width}}  max difference {100 * v:.2f}%")
     return 0
 
 

@@ -116,9 +116,22 @@ def bottom_histories(sweep: pathlib.Path, out: pathlib.Path, law="tek", pdf=Fals
 
 
 def depth_dependence(homogeneous: pathlib.Path, depth: pathlib.Path, out: pathlib.Path, pdf=False):
+    # Two runs that differ in more than k0R are no comparison of it (the
+    # user trial: two unrelated 3D runs drawn without a word).
+    try:
+        ch = dict(results.summary(homogeneous).get("case") or {})
+        cd = dict(results.summary(depth).get("case") or {})
+    except (OSError, ValueError):
+        ch = cd = {}
+    other = sorted(k for k in set(ch) | set(cd) if k not in ("conductivity", "output") and ch.get(k) != cd.get(k))
+    if other:
+        results._note(f"{homogeneous} and {depth} differ in more than k0R: [{'], ['.join(other)}]")
     fig, (ax_f, ax_q) = plt.subplots(1, 2, figsize=(10, 4))
     for d, label in ((homogeneous, "homogeneous k0R"), (depth, "depth-dependent k0R")):
+        results.note_if_unfinished(d)
         h = results.history(d)
+        if not np.isfinite(h["top_outflow"]).any():
+            results._note(f"{d}: no top outflow (no surface group named \"top\"): its outflow curve is left out")
         ax_f.plot(h["t"], h["mean_f"], label=label)
         ax_q.plot(h["t"], h["top_outflow"] * 1e6, label=label)
     ax_f.set(xlabel="t (s)", ylabel="space mean of f", title="friction factor")
@@ -142,6 +155,15 @@ def relaxation(d3: pathlib.Path, d1: pathlib.Path, out: pathlib.Path, group="top
     under displacement control); and their difference at the instants both
     stepped onto, relative to max(|T|, 1% of the peak)."""
     h3, h1 = results.history(d3), results.history(d1)
+    for d in (d3, d1):
+        results.note_if_unfinished(d)
+    # A traction-loaded 1D run was plotted as the platen's reaction (its
+    # load column is the applied traction; the user trial of 2026-12-20).
+    kind = ((results.summary(d1).get("case") or {}).get("load") or {}).get("kind")
+    if kind is not None and kind != "displacement":
+        raise ValueError(f"{d1}: its load is {kind!r}, not a displacement: the relaxation figure compares "
+                         "the reaction of a displacement-controlled 1D column (cases/protocols/"
+                         "confined_relaxation_1d.toml)")
     column = f"{group}.force_z"
     if column not in h3:
         raise ValueError(f"{d3}: history.csv has no {column} (is {group!r} held in z?)")
@@ -160,7 +182,7 @@ def relaxation(d3: pathlib.Path, d1: pathlib.Path, out: pathlib.Path, group="top
     ax_u.tick_params(labelbottom=False)
     ax_u.grid(True, alpha=0.3)
     ax.plot(t1, r1 / 1e3, "-", color="C0", lw=1.8, label="1D column (load)")
-    ax.plot(t3, r3 / 1e3, "o", color="C1", ms=2.5, label=f"3D cylinder ({column} / area)")
+    ax.plot(t3, r3 / 1e3, "o", color="C1", ms=2.5, label=f"3D run ({column} / area)")
     ax.axhline(r1[-1] / 1e3, color="0.4", ls=":", lw=1, label=f"{r1[-1] / 1e3:.1f} kPa at t = {t1[-1]:g} s")
     ax.annotate(
         f"peak {r1[i_peak] / 1e3:.0f} kPa at t = {t1[i_peak]:g} s",

@@ -326,6 +326,9 @@ def main(argv=None) -> int:
     a = p.parse_args(argv)
     if not (a.relaxation or a.creep or a.indentation):
         p.error("give --relaxation, --creep, --indentation or several")
+    for d in (a.relaxation, a.creep, a.indentation):
+        if d is not None:
+            results.note_if_unfinished(d)
     written, report, notes = [], [], []
     if a.relaxation:
         paths, errors, dep = relaxation(a.relaxation, a.out, a.radius, a.height, a.relaxation_case, a.pdf)

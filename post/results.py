@@ -85,6 +85,23 @@ def _note(message: str) -> None:
     print(f"note: {message}", file=sys.stderr)
 
 
+def note_if_unfinished(run_dir: pathlib.Path) -> bool:
+    """Say so when a run did not complete (its figures are of the time it
+    reached, and an indentation interrupted at 0.55 s was compared with
+    the drained limit as if finished: the user trial of 2026-12-20).
+    True when it did not."""
+    try:
+        info = summary(run_dir)
+    except (OSError, ValueError):
+        return False
+    status = info.get("status", "completed")
+    if status == "completed":
+        return False
+    _note(f"{run_dir}: the run is {status} at t = {info.get('t_reached', 0):g} s of "
+          f"t_end = {info.get('t_end', float('nan')):g} s: what follows is of the time it reached")
+    return True
+
+
 def sweep_runs(sweep_dir: pathlib.Path) -> dict[tuple[str, float | None], pathlib.Path]:
     """The per-run folders of a sweep that completed, keyed by (law, k0R);
     k0R is None for a case whose k0R is a depth profile (folders
@@ -119,6 +136,13 @@ def sweep_table(sweep_dir: pathlib.Path) -> dict[str, np.ndarray]:
 
 def pvd_entries(pvd: pathlib.Path) -> list[tuple[float, pathlib.Path]]:
     """(time, .vtu path) of a .pvd collection."""
+    pvd = pathlib.Path(pvd)
+    if not pvd.exists():
+        # An interrupted run before its first output, or a 1D folder.
+        hint = " (a 1D run writes no VTK)" if (pvd.parent / "profiles.csv").exists() else ""
+        if (pvd.parent / "summary.json").exists() and note_if_unfinished(pvd.parent):
+            hint = " (the run stopped before its first output was written)"
+        raise ValueError(f"{pvd}: no such file{hint}")
     try:
         root = ET.parse(pvd).getroot()
     except ET.ParseError as e:

@@ -17,6 +17,8 @@ pub struct Reporter {
     pub verbosity: Verbosity,
     log: Vec<String>,
     bar: Option<ProgressBar>,
+    /// run.log as the run goes (see [`Reporter::log_live`])
+    live: Option<std::fs::File>,
 }
 
 impl Reporter {
@@ -25,6 +27,39 @@ impl Reporter {
             verbosity,
             log: Vec::new(),
             bar: None,
+            live: None,
+        }
+    }
+
+    /// From now on, every line goes to `dir/run.log` as it is made, after
+    /// the lines so far.
+    ///
+    /// DESIGN: the log was written when the run ended, so a run killed
+    /// (SIGKILL, a full machine) left none, and an hour-long 3D run could
+    /// not be followed (the user trial of 2026-12-20). [`Self::write_log`]
+    /// still writes the whole log atomically at the end; a write error
+    /// here only stops the live copy (the end's write reports it).
+    pub fn log_live(&mut self, dir: &Path) {
+        if !crate::parallel::world().is_root() {
+            return;
+        }
+        self.live = std::fs::File::create(dir.join("run.log")).ok();
+        let lines = std::mem::take(&mut self.log);
+        for l in &lines {
+            self.append_live(l);
+        }
+        self.log = lines;
+    }
+
+    fn append_live(&mut self, s: &str) {
+        use std::io::Write;
+        if let Some(f) = &mut self.live {
+            if f.write_all(s.as_bytes())
+                .and_then(|()| f.write_all(b"\n"))
+                .is_err()
+            {
+                self.live = None;
+            }
         }
     }
 
@@ -43,6 +78,7 @@ impl Reporter {
         if self.verbosity != Verbosity::Quiet {
             self.print(&s);
         }
+        self.append_live(&s);
         self.log.push(s);
     }
 
@@ -52,6 +88,7 @@ impl Reporter {
         if self.verbosity == Verbosity::Verbose {
             self.print(&s);
         }
+        self.append_live(&s);
         self.log.push(s);
     }
 
@@ -86,6 +123,10 @@ impl Reporter {
         }
         let mut text = self.log.join("\n");
         text.push('\n');
-        crate::io::write_atomic(&dir.join("run.log"), text.as_bytes())
+        let written = crate::io::write_atomic(&dir.join("run.log"), text.as_bytes());
+        if written.is_ok() {
+            // The whole log is in place; later lines belong to no file.
+        }
+        written
     }
 }

@@ -192,7 +192,7 @@ fn time_output_discretisation() {
     expect(
         &[("discretisation.grading", "0.5")],
         "discretisation.grading",
-        "in [1, 1e4]",
+        "in [1, 1e8]",
     );
 }
 
@@ -398,4 +398,19 @@ fn unresolvable_ramps() {
     )
     .and_then(|c| c.setup(Path::new("x.toml")))
     .is_ok());
+}
+
+#[test]
+fn a_fluid_table_may_set_one_of_its_keys() {
+    // The README gives both defaults; `[fluid] mu = 1e-3` alone failed with
+    // "missing field `rho`" (the user trial of 2026-12-20).
+    let text = PAPER.replace("rho = 1000.0            # kg/m³\n", "");
+    assert!(!text.contains("rho ="), "the paper case's [fluid] changed");
+    let o = vec![("fluid.mu".to_string(), "1e-3".to_string())];
+    let path = Path::new("cases/x.toml");
+    let s = parse_case(&text, path, &o).unwrap().setup(path).unwrap();
+    match s.mixture.flow {
+        biphasic::material::FlowLaw::Forchheimer { rho_f, .. } => assert_eq!(rho_f, 1000.0),
+        _ => panic!("the paper case is Forchheimer"),
+    }
 }

@@ -81,7 +81,7 @@ fn unit_mistakes_are_warned_with_the_fix() {
     ]);
     assert_eq!(code, Some(0), "{out}");
     assert!(
-        out.contains("geometry.L is 2 m: larger than 1 m. Lengths are in m"),
+        out.contains("geometry.L is 2 m: larger than 20 cm, more than any cartilage sample or joint. Lengths are in m"),
         "{out}"
     );
     assert!(
@@ -314,8 +314,15 @@ fn check_says_from_when_the_mesh_resolves_the_top_outflow() {
     let (code, out) = check(&["cases/paper/cylinder_confined.toml"]);
     assert_eq!(code, Some(0), "{out}");
     assert!(
-        out.contains("resolved       u_top and the outflow from t ≈ 0.1374 s")
+        out.contains("resolved       u_top and the outflow through \"top\" from t ≈ 0.1374 s")
             && out.contains("h = 23.65 µm"),
+        "{out}"
+    );
+    // A bound past t_end says so, and where the slow element is (the
+    // indentation's far rim, 1 mm elements: 2,619 s against 1,200).
+    let (_, out) = check(&["cases/protocols/indentation.toml"]);
+    assert!(
+        out.contains("after t_end = 1200 s: through the whole run"),
         "{out}"
     );
     // Without a drained top there is nothing to say.

@@ -131,3 +131,31 @@ fn long_holds_start_and_finish() {
     );
     assert_eq!(code, Some(0), "{err}");
 }
+
+#[test]
+fn a_compaction_found_in_a_row_is_named_not_an_interrupt() {
+    // The user trial of 2026-12-20: Aminian at 1e-15 under the platen,
+    // with early output times, compacts the top at 7.89 s, found when
+    // the step's row is made; it was reported "interrupted by signal 0"
+    // (exit 128) instead of the compaction (exit 1).
+    let set = [
+        ("forchheimer.beta", "\"aminian\""),
+        ("conductivity.k0R", "1e-15"),
+        (
+            "output.times",
+            "[1e-5,1e-4,1e-3,0.01,0.1,1,10,10.001,10.01,10.1,11,100]",
+        ),
+    ];
+    let setup = case::load(Path::new(CASE_1D), &overrides(&set))
+        .unwrap()
+        .case
+        .setup(Path::new(CASE_1D))
+        .unwrap();
+    let run = biphasic::confined1d::run(&setup);
+    match &run.failure {
+        Some(e @ biphasic::error::Error::Compaction { t, .. }) => {
+            assert!((7.8..8.0).contains(t), "{e}")
+        }
+        other => panic!("expected the compaction, got {other:?}"),
+    }
+}

@@ -130,3 +130,19 @@ fn a_solid_that_loses_ellipticity_is_named_as_the_cause() {
     assert_eq!(code, Some(0), "{err}");
     assert!(!err.contains("ellipticity"), "{err}");
 }
+
+#[test]
+fn an_output_time_far_before_the_first_step_is_reached() {
+    // The user trial of 2026-12-20: output.times = [1e-11] on a 200 s case
+    // stopped at t = 8e-6 s, where the error test wanted a step of 8e-7 s
+    // and the smallest allowed was 1e-8 t_end = 2e-6 s. The smallest step
+    // now follows t early on (stepper::min_step_at).
+    let out = scratch_dir("early-output-3d");
+    let (code, err, _) =
+        common::run_coarse_cylinder(&out, &["time.t_end=1.0", "output.times=[1e-11, 1.0]"]);
+    assert_eq!(code, Some(0), "{err}");
+    let (head, rows) = common::read_history(&out);
+    let t = common::column(&head, "t");
+    assert!(rows.iter().any(|r| r[t] == 1e-11), "no row at 1e-11 s");
+    assert_eq!(rows.last().unwrap()[t], 1.0);
+}

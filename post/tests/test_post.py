@@ -306,6 +306,45 @@ def test_relaxation_figure(relaxation_dirs, tmp_path):
     assert abs(h3["top.force_z"][i3] / area / h1["load"][i1] - 1) < 0.05
 
 
+def test_a_traction_1d_run_is_no_relaxation_twin(relaxation_dirs, runs_1d_3d, tmp_path):
+    d3, _ = relaxation_dirs
+    _, traction_1d = runs_1d_3d
+    with pytest.raises(ValueError, match="not a displacement"):
+        figures.relaxation(d3, traction_1d, tmp_path)
+
+
+def test_unfinished_runs_and_missing_outputs_are_said(runs_1d_3d, tmp_path, capsys):
+    import json
+    import shutil
+
+    d3, d1 = runs_1d_3d
+    # A copy of the 3D run marked interrupted at 10 s: compare_1d_3d says so.
+    cut = tmp_path / "cut"
+    shutil.copytree(d3, cut)
+    info = json.loads((cut / "summary.json").read_text())
+    info.update(status="interrupted", t_reached=10.0)
+    (cut / "summary.json").write_text(json.dumps(info))
+    assert compare_1d_3d.main(["--3d", str(cut), "--1d", str(d1), "-o", str(tmp_path / "cmp")]) == 0
+    assert "the run is interrupted at t = 10 s of t_end = 20 s" in capsys.readouterr().err
+    # Stopped before its first output: render names the cause, not a bare
+    # "No such file or directory".
+    for f in cut.glob("result*"):
+        f.unlink()
+    with pytest.raises(ValueError, match="stopped before its first output"):
+        render.render(cut / "result.pvd", "pressure", 1.0, 1.0, tmp_path / "x.png")
+    # An empty top column (a mesh without a "top" group) is "not compared".
+    h = (cut / "history.csv").read_text().splitlines()
+    head = h[0].split(",")
+    i = head.index("top_displacement")
+    rows = [",".join("" if k == i else v for k, v in enumerate(r.split(","))) for r in h[1:]]
+    (cut / "history.csv").write_text("\n".join([h[0], *rows]) + "\n")
+    shutil.copy(d3 / "result.pvd", cut / "result.pvd")
+    for f in d3.glob("result_*"):
+        shutil.copy(f, cut / f.name)
+    compare_1d_3d.main(["--3d", str(cut), "--1d", str(d1), "-o", str(tmp_path / "cmp2")])
+    assert "top_displacement  not compared" in capsys.readouterr().out
+
+
 def test_relaxation_needs_both_runs(relaxation_dirs, tmp_path):
     d3, _ = relaxation_dirs
     with pytest.raises(SystemExit):

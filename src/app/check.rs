@@ -203,7 +203,7 @@ pub fn describe_3d(loaded: &LoadedCase, s: &Setup3d) -> Lines {
     ));
     l.push(("fields at", seconds(&c.output_times)));
     if let Some(layer) = s.drained_layer() {
-        l.push(("resolved", layer.describe()));
+        l.push(("resolved", layer.describe(c.t_end)));
     }
     l
 }
@@ -226,7 +226,20 @@ fn material(case: &Case, m: &Mixture) -> Lines {
         }
         p => {
             let (a, b) = p.range();
-            format!("k0R from {a:e} to {b:e} m⁴/(N·s) along the depth profile")
+            // The axis: a profile along x ran as one, and check did not say
+            // which (the user trial of 2026-12-20).
+            let (shape, axis, z) = match p {
+                K0Profile::Linear { axis, z, .. } => ("linear", axis, z.to_vec()),
+                K0Profile::Exponential { axis, z, .. } => ("exponential", axis, z.to_vec()),
+                K0Profile::Table { axis, z, .. } => ("table", axis, z.clone()),
+                _ => unreachable!("constant and per-element are matched above"),
+            };
+            format!(
+                "k0R from {a:e} to {b:e} m⁴/(N·s), a {shape} profile along {} from {} to {} m",
+                ["x", "y", "z"][axis.index()],
+                sig4(z[0]),
+                sig4(z[z.len() - 1])
+            )
         }
     };
     let law = if c.m0 == 0.0 && c.m1 == 0.0 {
@@ -480,9 +493,11 @@ pub fn warnings(m: &Mixture, size: f64, size_of: &str, mesh: bool) -> Vec<String
     } else {
         "Lengths are in m: 2 mm is 2e-3"
     };
-    if size > 1.0 {
+    // 20 cm is more than any cartilage sample or joint surface; a 0.8 mm
+    // block drawn in mm (0.8 m) passed the old 1 m bar without a word.
+    if size > 0.2 {
         w.push(format!(
-            "{size_of} is {}: larger than 1 m. {hint}",
+            "{size_of} is {}: larger than 20 cm, more than any cartilage sample or joint. {hint}",
             si(size, "m")
         ));
     } else if size < 1e-5 {

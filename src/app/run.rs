@@ -24,6 +24,21 @@ pub fn finish(setup: &Setup, run: &confined1d::Run, out: &Path, case: &case::Cas
     )
 }
 
+/// Claim the output folder `out` for a run or a sweep, say which earlier
+/// files that replaced, and start the live run.log there.
+pub fn claim(
+    out: &Path,
+    kind: crate::io::Outputs,
+    report: &mut Reporter,
+) -> Result<crate::io::OutputClaim> {
+    let claim = crate::io::claim_output(out, kind)?;
+    if let Some(line) = claim.replaced_line(out) {
+        report.line(line);
+    }
+    report.log_live(out);
+    Ok(claim)
+}
+
 pub fn run_case(
     path: &Path,
     out: &Path,
@@ -59,6 +74,7 @@ pub fn run_case(
         if let Some(line) = claim.as_ref().and_then(|c| c.replaced_line(out)) {
             report.line(line);
         }
+        report.log_live(out);
         let _claim = claim;
         let run = crate::app::run3d::run(&loaded, setup, out, report)?;
         return run.failure.map_or(Ok(()), Err);
@@ -73,10 +89,7 @@ pub fn run_case(
         });
     }
     let setup = setup_of(&loaded)?;
-    let _claim = crate::io::claim_output(out, crate::io::Outputs::Run)?;
-    if let Some(line) = _claim.replaced_line(out) {
-        report.line(line);
-    }
+    let _claim = claim(out, crate::io::Outputs::Run, report)?;
     let unused = loaded.unused_overrides();
     for w in unused
         .iter()
@@ -181,11 +194,12 @@ pub fn grid_lines(g: &confined1d::GridReport) -> Vec<String> {
             }
         ));
     }
-    if let Some(t) = g.coarse_until {
+    if let (Some(a), Some(b)) = (g.coarse_from, g.coarse_until) {
         lines.push(format!(
-            "  note: history rows up to t = {} s have the drained top's layer on fewer \
+            "  note: history rows from t = {} to {} s have the drained top's layer on fewer \
              than {min} cells (grid-limited; rows at the output times are checked)",
-            step_time(t)
+            step_time(a),
+            step_time(b)
         ));
     }
     lines

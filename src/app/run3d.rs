@@ -186,7 +186,10 @@ pub fn run(
         pb.nonzeros
     ));
     if let Some(layer) = pb.setup.drained_layer() {
-        report.line(format!("the mesh resolves {}", layer.describe()));
+        report.line(format!(
+            "the mesh resolves {}",
+            layer.describe(pb.setup.controls.t_end)
+        ));
     }
     let (kept, bytes) =
         crate::physics::problem::element_data(&pb.setup.controls, pb.setup.mesh.tets.len());
@@ -281,9 +284,18 @@ pub fn run(
                         row.row.t, row.dt, row.newton, stats.steps, stats.rejected_steps
                     ));
                 }
+                // Without a "top" group the columns are empty: no "NaN m".
+                let top = if row.row.top_displacement.is_finite() {
+                    format!(
+                        ", u_top = {:.6e} m, outflow = {:.6e} m/s",
+                        row.row.top_displacement, row.row.top_outflow
+                    )
+                } else {
+                    String::new()
+                };
                 r.detail(format!(
-                    "step {:>5}: t = {:.6e} s, dt = {:.3e} s, {} Newton iterations, u_top = {:.6e} m, outflow = {:.6e} m/s",
-                    stats.steps, row.row.t, row.dt, row.newton, row.row.top_displacement, row.row.top_outflow
+                    "step {:>5}: t = {:.6e} s, dt = {:.3e} s, {} Newton iterations{top}",
+                    stats.steps, row.row.t, row.dt, row.newton
                 ));
             }
             None => r.detail(format!(

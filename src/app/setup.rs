@@ -934,10 +934,11 @@ impl Case {
                  mass balance keeps ∫(J − 1) dZ = u_top exactly",
             );
         }
-        if d.nodes < 3 || d.nodes > 1_000_000 {
+        let nodes = d.nodes.unwrap_or(DEFAULT_NODES);
+        if !(3..=1_000_000).contains(&nodes) {
             return c.fail(
                 "discretisation.nodes",
-                format!("{} is out of range: must be in [3, 1000000]", d.nodes),
+                format!("{nodes} is out of range: must be in [3, 1000000]"),
             );
         }
         let scheme = match d.scheme {
@@ -954,13 +955,16 @@ impl Case {
             (Scheme::Paper, _) => 1.0,
             (Scheme::Conservative, g) => {
                 let g = g.unwrap_or_else(|| {
-                    crate::confined1d::default_grading(d.nodes, DEFAULT_GRADING, DEFAULT_NODES)
+                    crate::confined1d::default_grading(nodes, DEFAULT_GRADING, DEFAULT_NODES)
                 });
+                // Up to the refined grids a run reports (summary.json's
+                // grid.grading, ~1e7 after a few refinements), so that one
+                // can be given back to pin it.
                 c.check(
                     "discretisation.grading",
                     g,
-                    (1.0..=1e4).contains(&g),
-                    "in [1, 1e4]",
+                    (1.0..=1e8).contains(&g),
+                    "in [1, 1e8]",
                 )?
             }
         };
@@ -968,16 +972,14 @@ impl Case {
             mixture: common.mixture,
             load: common.load,
             length,
-            nodes: d.nodes,
+            nodes,
             grading,
             scheme,
             t_end: common.t_end,
             rtol: self.time.rtol.unwrap_or(DEFAULT_RTOL_1D),
             atol: self.time.atol,
             output_times: self.output.times.clone(),
-            refine_top: scheme == Scheme::Conservative
-                && d.nodes == DEFAULT_NODES
-                && d.grading.is_none(),
+            refine_top: scheme == Scheme::Conservative && d.nodes.is_none() && d.grading.is_none(),
         })
     }
 
@@ -1603,7 +1605,10 @@ fn table_curve(
             return c.fail(&format!("{key}[{i}]"), "times must be strictly increasing");
         }
         let gap = p[0] - points.get(i.wrapping_sub(1)).map_or(p[0], |q| q[0]);
-        if i > 0 && gap < MIN_SEGMENT * t_end {
+        // Within rounding of the bar passes: 30.00001 − 30 is 9.9999e-6
+        // in binary, and a gap of exactly 1e-7·t_end was refused at 30 s
+        // and taken at 40 s (the user trial of 2026-12-20).
+        if i > 0 && gap < MIN_SEGMENT * t_end * (1.0 - 1e-6) {
             return c.fail(
                 &format!("{key}[{i}]"),
                 format!(

@@ -159,10 +159,7 @@ pub fn sweep_1d(
             Ok((law.clone(), k0r_of(*k, &s.mixture), c, s))
         })
         .collect::<Result<_>>()?;
-    let _claim = crate::io::claim_output(out, crate::io::Outputs::Sweep)?;
-    if let Some(line) = _claim.replaced_line(out) {
-        report.line(line);
-    }
+    let _claim = crate::app::run::claim(out, crate::io::Outputs::Sweep, report)?;
     // SIGINT/SIGTERM stop every run between steps; each still writes its
     // files (status "interrupted"), and the sweep exits 130/143.
     let _signals = crate::signals::Guard::install();
@@ -276,10 +273,7 @@ pub fn sweep_3d(
         })
         .collect::<Result<_>>()?;
     same_material_refused(&prepared, runs)?;
-    let _claim = crate::io::claim_output(out, crate::io::Outputs::Sweep)?;
-    if let Some(line) = _claim.replaced_line(out) {
-        report.line(line);
-    }
+    let _claim = crate::app::run::claim(out, crate::io::Outputs::Sweep, report)?;
     let mut outcomes = Vec::new();
     let count = prepared.len();
     for (i, (law, k, loaded, setup)) in prepared.iter_mut().enumerate() {
@@ -353,15 +347,22 @@ pub fn write_sweep(out: &Path, outcomes: Vec<SweepOutcome>, report: &mut Reporte
             num(f.psc_bottom_end),
             f.t_reached
         );
+        // A value the run did not reach is "-" here as it is empty in the
+        // csv (an interrupted run printed "NaN").
+        let shown = |v: f64, e: bool| match (v.is_finite(), e) {
+            (false, _) => "-".to_string(),
+            (true, true) => format!("{v:.4e}"),
+            (true, false) => format!("{v:.4}"),
+        };
         report.line(format!(
-            "{:<16} {:>9} {:>12} {:>8.4} {:>12.4e} {:>8.4} {:>12.4e} {:>11}",
+            "{:<16} {:>9} {:>12} {:>8} {:>12} {:>8} {:>12} {:>11}",
             law,
             o.k0r.map_or("profile".into(), |k| format!("{k:.2e}")),
-            f.mean_beta.map_or("-".into(), |b| format!("{b:.4e}")),
-            f.mean_f,
-            f.top_outflow_peak,
-            f.j_bottom_end,
-            f.psc_bottom_end,
+            f.mean_beta.map_or("-".into(), |b| shown(b, true)),
+            shown(f.mean_f, false),
+            shown(f.top_outflow_peak, true),
+            shown(f.j_bottom_end, false),
+            shown(f.psc_bottom_end, true),
             status
         ));
         for line in &o.grid {

@@ -44,12 +44,28 @@ pub fn mm2(area: f64) -> String {
     format!("{} mm²", sig4(area * 1e6))
 }
 
-/// A list of seconds: "10, 100 s".
+/// A list of seconds as the run takes them: sorted, once each, every digit
+/// the case gave ("10, 100 s"). Four digits showed 50, 50.00001 and 50.001
+/// as "50, 50, 50", and the case's order and repeats were echoed although
+/// the run steps onto each time once, in order (the user trials of
+/// 2026-12-20).
 pub fn seconds(times: &[f64]) -> String {
-    if times.is_empty() {
+    let mut sorted: Vec<f64> = times.iter().copied().filter(|t| t.is_finite()).collect();
+    sorted.sort_by(f64::total_cmp);
+    sorted.dedup();
+    if sorted.is_empty() {
         return "none".into();
     }
-    let shown: Vec<String> = times.iter().map(|t| sig4(*t)).collect();
+    let shown: Vec<String> = sorted
+        .iter()
+        .map(|&t| {
+            if t == 0.0 || (1e-3..1e6).contains(&t.abs()) {
+                format!("{t}")
+            } else {
+                format!("{t:e}")
+            }
+        })
+        .collect();
     format!("{} s", shown.join(", "))
 }
 
@@ -67,5 +83,9 @@ mod tests {
         assert_eq!(sig4(0.1), "0.1");
         assert_eq!(sig4(1.105), "1.105");
         assert_eq!(seconds(&[10.0, 100.0]), "10, 100 s");
+        assert_eq!(
+            seconds(&[50.001, 50.0, 50.00001, 50.0, 1e-5]),
+            "1e-5, 50, 50.00001, 50.001 s"
+        );
     }
 }

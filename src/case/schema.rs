@@ -105,10 +105,21 @@ pub struct Solid {
 #[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Fluid {
-    /// true density of the fluid ρf (kg/m³)
+    /// true density of the fluid ρf (kg/m³); the README's default holds
+    /// for a `[fluid]` that sets only `mu` (it was "missing field `rho`")
+    #[serde(default = "default_rho")]
     pub rho: f64,
     /// dynamic viscosity μf (Pa·s)
+    #[serde(default = "default_mu")]
     pub mu: f64,
+}
+
+fn default_rho() -> f64 {
+    Fluid::default().rho
+}
+
+fn default_mu() -> f64 {
+    Fluid::default().mu
 }
 
 impl Default for Fluid {
@@ -278,9 +289,11 @@ pub struct ProbeInput {
 pub struct Discretisation {
     #[serde(default = "default_scheme")]
     pub scheme: SchemeName,
-    /// number of nodes on [0, L], both ends included
-    #[serde(default = "default_nodes")]
-    pub nodes: usize,
+    /// number of nodes on [0, L], both ends included; unset, the default
+    /// grid of [`DEFAULT_NODES`], which a run may refine at its top (a
+    /// `nodes = 161` the case gives fixes the grid)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nodes: Option<usize>,
     /// bottom/top cell size ratio (≥ 1; default 100 for `conservative`, must be 1 for `paper`)
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub grading: Option<f64>,
@@ -316,9 +329,6 @@ pub enum LinearName {
     Ldlt,
     Petsc,
 }
-pub fn default_nodes() -> usize {
-    DEFAULT_NODES
-}
 pub const DEFAULT_NODES: usize = 161;
 /// Default grading of the conservative scheme: the largest cells are 1000
 /// times the top one (161 nodes: cells growing by at most 10% downward from
@@ -341,7 +351,7 @@ impl Default for Discretisation {
     fn default() -> Self {
         Self {
             scheme: default_scheme(),
-            nodes: default_nodes(),
+            nodes: None,
             grading: None,
         }
     }

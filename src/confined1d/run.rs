@@ -179,8 +179,10 @@ pub struct GridReport {
     /// [`FRONT_CELLS_MIN`] cells, with their cells: a grid the case set, or
     /// one refined as far as a run refines
     pub unresolved_outputs: Vec<(f64, f64)>,
-    /// the last accepted time whose layer lay on fewer than
-    /// [`FRONT_CELLS_MIN`] cells: history rows up to it are grid-limited
+    /// the first and the last accepted time whose layer lay on fewer than
+    /// [`FRONT_CELLS_MIN`] cells: history rows between them may be
+    /// grid-limited (a load that starts at 50 s has none before it)
+    pub coarse_from: Option<f64>,
     pub coarse_until: Option<f64>,
 }
 
@@ -263,7 +265,7 @@ fn run_on(setup: &Setup, z: Vec<f64>, rows: &mut dyn Rows, may_refine: bool) -> 
     let mut integral_f = 0.0;
     let mut integral_beta = 0.0;
     let mut t_reached = 0.0;
-    let mut observe_error: Option<StepFailure> = None;
+    let mut observe_error: Option<(f64, StepFailure)> = None;
     let mut refine = None;
     let mut grid = GridReport::default();
 
@@ -310,6 +312,7 @@ fn run_on(setup: &Setup, z: Vec<f64>, rows: &mut dyn Rows, may_refine: bool) -> 
                     Ok((row, profile)) => {
                         let cells = model.front_cells(t_new, y_new).unwrap_or(f64::INFINITY);
                         if cells < FRONT_CELLS_MIN {
+                            grid.coarse_from.get_or_insert(t_new);
                             grid.coarse_until = Some(t_new);
                             if profile.is_some() {
                                 if may_refine {
@@ -328,7 +331,7 @@ fn run_on(setup: &Setup, z: Vec<f64>, rows: &mut dyn Rows, may_refine: bool) -> 
                         profiles.extend(profile);
                     }
                     Err(e) => {
-                        observe_error = Some(e);
+                        observe_error = Some((t_new, e));
                         return false;
                     }
                 }
@@ -339,10 +342,13 @@ fn run_on(setup: &Setup, z: Vec<f64>, rows: &mut dyn Rows, may_refine: bool) -> 
         }
     };
 
+    // The observer's own failure first: it stops the integrator, whose
+    // answer is then "stopped", and a compaction found in a row was
+    // reported as "interrupted by signal 0" (the user trial of 2026-12-20).
     let failure = match (result, observe_error) {
         _ if refine.is_some() => None,
-        (Err((t, h, e)), _) => Some(to_error(t, stats.steps, h, options.h_min, e)),
-        (Ok(()), Some(e)) => Some(to_error(t_reached, stats.steps, 0.0, options.h_min, e)),
+        (_, Some((t, e))) => Some(to_error(t, stats.steps, 0.0, options.h_min, e)),
+        (Err((t, h, e)), None) => Some(to_error(t, stats.steps, h, options.h_min, e)),
         (Ok(()), None) => None,
     };
     let darcy = matches!(setup.mixture.flow, crate::material::FlowLaw::Darcy);

@@ -62,6 +62,9 @@ pub fn push_num(s: &mut String, x: Option<f64>) {
         });
         return;
     }
+    // −0 (the load at t = 0 of a compressive curve, −1 × 0) reads as a
+    // sign where there is none.
+    let v = if v == 0.0 { 0.0 } else { v };
     let mut buffer = ryu::Buffer::new();
     let text = buffer.format_finite(v);
     let (sign, body) = match text.strip_prefix('-') {
@@ -269,7 +272,7 @@ pub fn write_run<C: serde::Serialize>(
             "unresolved_outputs": g.unresolved_outputs.iter()
                 .map(|&(t, cells)| serde_json::json!({"t": t, "front_cells": cells}))
                 .collect::<Vec<_>>(),
-            "rows_grid_limited_until": g.coarse_until,
+            "rows_grid_limited": g.coarse_from.zip(g.coarse_until).map(|(a, b)| [a, b]),
         }),
     );
     let summary = Summary {

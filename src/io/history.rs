@@ -44,7 +44,16 @@ impl HistoryColumns {
         let mut s = String::from(HISTORY_HEADER);
         for name in &self.extra {
             s.push(',');
-            s.push_str(name);
+            // A group named "side,wall" split its columns in two and
+            // shifted every later one (the user trial of 2026-12-20):
+            // quoted as CSV quotes, which pandas and Python's csv read.
+            if name.contains([',', '"', '\n', '\r']) {
+                s.push('"');
+                s.push_str(&name.replace('"', "\"\""));
+                s.push('"');
+            } else {
+                s.push_str(name);
+            }
         }
         s.push('\n');
         s
@@ -258,6 +267,10 @@ mod tests {
         let lines: Vec<&str> = s.lines().collect();
         assert_eq!(lines[0], format!("{HISTORY_HEADER},dt,newton_iterations"));
         assert_eq!(lines[1], "2e0,-1e5,-1.5e-7,,0e0,1e0,2.5e0,1e0,,5e-1,3");
+        let odd = HistoryColumns::with(vec!["side,wall.u_z".into(), "a\"b.u_z".into()]);
+        assert!(odd
+            .header()
+            .ends_with(",\"side,wall.u_z\",\"a\"\"b.u_z\"\n"));
     }
 
     #[test]

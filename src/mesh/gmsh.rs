@@ -226,17 +226,21 @@ fn read_v4(bytes: &[u8], start: usize, path: &Path) -> Result<Raw> {
             "the file has no $Nodes section: is it truncated?",
         )
     })?;
-    // Dense tags: none stored, they run from min_node_tag in file order.
+    // mshio drops the tags of a file whose tags are dense, as if they ran
+    // in file order; they need not (see `node_tags_v4`): the file's own.
+    let own_tags = super::msh_check::node_tags_v4(bytes, &format)
+        .filter(|t| t.len() == nodes.node_blocks.len());
     let mut next_tag = nodes.min_node_tag;
-    for block in &nodes.node_blocks {
+    for (b, block) in nodes.node_blocks.iter().enumerate() {
         let mut by_index: Vec<u64> = vec![0; block.nodes.len()];
-        match &block.node_tags {
-            Some(map) => {
+        match (&block.node_tags, own_tags.as_ref().map(|t| &t[b])) {
+            (Some(map), _) => {
                 for (&tag, &i) in map {
                     by_index[i] = tag;
                 }
             }
-            None => {
+            (None, Some(tags)) if tags.len() == by_index.len() => by_index.copy_from_slice(tags),
+            (None, _) => {
                 for t in by_index.iter_mut() {
                     *t = next_tag;
                     next_tag += 1;
@@ -852,6 +856,33 @@ mod tests {
         assert!(
             e.contains("element 2 is a 8-node hexahedron (gmsh type 5)"),
             "{e}"
+        );
+    }
+
+    #[test]
+    fn dense_node_tags_out_of_file_order_are_placed_by_their_tags() {
+        // Tags 1–4 are dense, but the block of tags 3, 4 comes first (gmsh
+        // with Mesh.SaveAll and surface-only physical groups). Placed in
+        // file order, tag 1 took (0, 1, 0): the user's mesh was refused
+        // as inverted, and another could have run scrambled.
+        let text = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n\
+            $Entities\n0 0 0 1\n1 0 0 0 1 1 1 0 0\n$EndEntities\n\
+            $Nodes\n2 4 1 4\n\
+            3 1 0 2\n3\n4\n0 1 0\n0 0 1\n\
+            3 1 0 2\n1\n2\n0 0 0\n1 0 0\n\
+            $EndNodes\n\
+            $Elements\n1 1 7 7\n3 1 4 1\n7 1 2 3 4\n$EndElements\n";
+        let m = read_text("order.msh", text).unwrap();
+        let t = m.tets[0];
+        let corners: Vec<[f64; 3]> = (0..4).map(|i| m.nodes[t[i]].into()).collect();
+        assert_eq!(
+            corners,
+            [
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                [0.0, 1.0, 0.0],
+                [0.0, 0.0, 1.0]
+            ]
         );
     }
 

@@ -313,6 +313,75 @@ pub(super) fn check_counts(bytes: &[u8], format: &Format, path: &Path) -> Result
     Ok(())
 }
 
+/// The node tags of every block of an MSH 4.1 `$Nodes` section, in file
+/// order, read from the file itself; `None` if the section cannot be
+/// walked (mshio's own errors then speak).
+///
+/// DESIGN: mshio drops a block's tags whenever the file's tags as a whole
+/// are dense (max − min = count − 1), as if they then ran in file order.
+/// gmsh does not promise that: with `Mesh.SaveAll = 1` and physical groups
+/// on surfaces only, the volume's nodes came before the surfaces' in tag
+/// but not in file order, every node was misplaced, and the mesh was
+/// refused as "element 621 is inverted" (the user trial of 2026-12-20; a
+/// less lucky file would have run on scrambled nodes).
+pub(super) fn node_tags_v4(bytes: &[u8], format: &Format) -> Option<Vec<Vec<u64>>> {
+    let body = section_body(bytes, 0, "Nodes")?;
+    if format.binary {
+        let z = format.size_t;
+        let uint = |at: &mut usize, width: usize| -> Option<u64> {
+            let b = bytes.get(*at..*at + width)?;
+            *at += width;
+            let mut v = [0u8; 8];
+            Some(if format.little_endian {
+                v[..width].copy_from_slice(b);
+                u64::from_le_bytes(v)
+            } else {
+                v[8 - width..].copy_from_slice(b);
+                u64::from_be_bytes(v)
+            })
+        };
+        let mut at = body;
+        let blocks = uint(&mut at, z)?;
+        at += 3 * z; // nodes, min and max tag
+        let mut out = Vec::with_capacity(blocks as usize);
+        for _ in 0..blocks {
+            at += 8; // entity dimension and tag (ints)
+            if uint(&mut at, 4)? != 0 {
+                return None; // parametric nodes: refused elsewhere
+            }
+            let n = uint(&mut at, z)? as usize;
+            let tags: Vec<u64> = (0..n).map(|_| uint(&mut at, z)).collect::<Option<_>>()?;
+            at += 24 * n; // three doubles a node
+            out.push(tags);
+        }
+        return Some(out);
+    }
+    let end = find(&bytes[body..], b"$EndNodes").map(|k| body + k)?;
+    let text = std::str::from_utf8(&bytes[body..end]).ok()?;
+    let mut words = text.split_ascii_whitespace();
+    let int = |words: &mut std::str::SplitAsciiWhitespace| words.next()?.parse::<u64>().ok();
+    let blocks = int(&mut words)?;
+    for _ in 0..3 {
+        int(&mut words)?;
+    }
+    let mut out = Vec::with_capacity(blocks as usize);
+    for _ in 0..blocks {
+        int(&mut words)?;
+        int(&mut words)?;
+        if int(&mut words)? != 0 {
+            return None;
+        }
+        let n = int(&mut words)? as usize;
+        let tags: Vec<u64> = (0..n).map(|_| int(&mut words)).collect::<Option<_>>()?;
+        // the coordinates, three a node
+        for _ in 0..3 * n {
+            words.next()?;
+        }
+        out.push(tags);
+    }
+    Some(out)
+}
+
 /// mshio's contexts that name a block or an entry, as the message says them.
 fn block_name(context: &str) -> Option<String> {
     for (prefix, name) in [

@@ -82,6 +82,8 @@ pub struct DrainedLayer {
     pub h: f64,
     /// the drained group it is on
     pub group: String,
+    /// the centre of that element (m)
+    pub at: Vector3<f64>,
 }
 
 impl DrainedLayer {
@@ -90,15 +92,38 @@ impl DrainedLayer {
         10.0 * self.tau
     }
 
-    /// The sentence `check` and `run` print.
-    pub fn describe(&self) -> String {
+    /// The sentence `check` and `run` print for a run to `t_end`.
+    ///
+    /// DESIGN: the bound is the slowest element's, where it is: on the
+    /// indentation mesh the far rim's coarse elements (1 mm) put it at
+    /// 2,619 s, past t_end, while the reaction under the punch, which the
+    /// bound does not concern, matches Hayes's limits (the user trial of
+    /// 2026-12-20 read the sentence as voiding the verified case).
+    pub fn describe(&self, t_end: f64) -> String {
+        use crate::app::units::sig4;
+        let when = if self.resolved_from() >= t_end {
+            format!(
+                "only from t ≈ {} s, after t_end = {} s: through the whole run the flow through \
+                 it",
+                sig4(self.resolved_from()),
+                sig4(t_end)
+            )
+        } else {
+            format!(
+                "from t ≈ {} s; earlier, the flow through it",
+                sig4(self.resolved_from())
+            )
+        };
         format!(
-            "u_top and the outflow from t ≈ {} s (10 h²/(k0R Hm), h = {} µm: the thickest \
-             element across the drained \"{}\"); earlier, the flow through it is the mesh's, \
-             not the tissue's: refine there to see earlier",
-            crate::app::units::sig4(self.resolved_from()),
-            crate::app::units::sig4(1e6 * self.h),
-            self.group
+            "u_top and the outflow through \"{}\" {when} is the mesh's, not the tissue's \
+             (10 h²/(k0R Hm), h = {} µm: its thickest element, at ({}, {}, {}) m; other \
+             quantities, such as a platen's reaction, are not bound by this): refine there to \
+             see earlier",
+            self.group,
+            sig4(1e6 * self.h),
+            sig4(self.at.x),
+            sig4(self.at.y),
+            sig4(self.at.z)
         )
     }
 }
@@ -259,6 +284,7 @@ impl Setup3d {
                     tau,
                     h,
                     group: mesh.groups[face.group].name.clone(),
+                    at: centre,
                 });
             }
         }

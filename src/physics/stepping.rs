@@ -34,7 +34,7 @@ use crate::error::Error;
 use crate::solver::schedule::time_means;
 use crate::solver::stepper::{self, Accepted, Counts, Halt, StepControls, StepObserver};
 
-pub use crate::solver::stepper::min_step;
+pub use crate::solver::stepper::{min_step, min_step_at};
 
 /// One row of the 3D history: the 1D columns plus the per-group ones.
 #[derive(Clone, Debug)]
@@ -238,7 +238,7 @@ fn diagnose(pb: &Problem3d, x: &[f64], t: f64, why: String, step: usize, h: f64)
         t,
         step,
         dt: h,
-        dt_min: min_step(pb.setup.controls.t_end),
+        dt_min: min_step_at(t, pb.setup.controls.t_end),
         reason: format!(
             "{why}; smallest J = {:.5} in {location}{}",
             s.j,

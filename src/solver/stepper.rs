@@ -148,6 +148,23 @@ pub fn min_step(t_end: f64) -> f64 {
     1e-8 * t_end
 }
 
+/// The smallest step from a time `t` > 0: [`min_step`], or 1e-4 of `t` if
+/// that is smaller (but not below 1e-14 of t_end).
+///
+/// DESIGN: an output time far earlier than the first step makes the run
+/// visit times where the error test wants steps of about a tenth of t:
+/// `output.times = [1e-11]` on a 200 s case was stepped onto, and at
+/// t = 8e-6 s the step it needed, 8e-7 s, was refused as below 1e-8 t_end
+/// = 2e-6 s, and the run stopped (the user trial of 2026-12-20). A run
+/// still ends: MAX_REJECTIONS and MAX_STEPS bound it.
+pub fn min_step_at(t: f64, t_end: f64) -> f64 {
+    if t > 0.0 {
+        min_step(t_end).min(1e-4 * t).max(1e-14 * t_end)
+    } else {
+        min_step(t_end)
+    }
+}
+
 /// Rejected steps in a row after which a run gives up: 20 reductions by
 /// at least 0.9 and at most 0.2 each, from the last accepted step.
 pub const MAX_REJECTIONS: usize = 20;
@@ -213,7 +230,6 @@ where
     let mut states: Vec<(f64, Vec<f64>)> = vec![(0.0, x0)]; // newest last, at most 3
     let mut counts = Counts::default();
     let mut h = c.dt_initial.min(c.dt_max);
-    let h_min = min_step(t_end);
     let mut t = 0.0;
     let mut rejected_in_a_row = 0usize;
     // (h, estimate) of the last step, if the error test rejected it
@@ -266,7 +282,10 @@ where
                     observer.rejected(&counts);
                     h = hs * 0.25;
                     last_rejection = None;
-                    if h < h_min || rejected_in_a_row >= MAX_REJECTIONS || sys.fatal(&failure) {
+                    if h < min_step_at(t, t_end)
+                        || rejected_in_a_row >= MAX_REJECTIONS
+                        || sys.fatal(&failure)
+                    {
                         let halt = Halt::Solve {
                             t: t_new,
                             x: xt,
@@ -320,7 +339,7 @@ where
                 observer.rejected(&counts);
                 h = hs * bdf2::shrink_after(err, hs, last_rejection);
                 last_rejection = Some((hs, err));
-                if h < h_min || rejected_in_a_row >= MAX_REJECTIONS {
+                if h < min_step_at(t, t_end) || rejected_in_a_row >= MAX_REJECTIONS {
                     let halt = Halt::ErrorTest {
                         t: t_new,
                         x: xt,
