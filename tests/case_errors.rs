@@ -253,6 +253,11 @@ fn array_entries_are_set_by_index() {
             "the index in [...] is not a whole number",
         ),
         ("solid[0].Hm", "solid: is not an array"),
+        (
+            "region[0].group",
+            "region: the case has no [[region]] entries: --set changes the keys of an entry, \
+             it cannot add one",
+        ),
     ] {
         let msg = set(key, "1.0").unwrap_err().to_string();
         assert!(

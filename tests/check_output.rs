@@ -172,6 +172,17 @@ fn a_load_no_boundary_applies_is_warned() {
     assert!(out.contains("load: no boundary applies it"), "{out}");
     let (_, out) = check(&["cases/paper/cylinder_confined.toml"]);
     assert!(!out.contains("no boundary applies it"), "{out}");
+    // A curve no boundary names scales nothing.
+    let (_, out) = check(&[
+        "cases/protocols/unconfined_creep.toml",
+        "--set",
+        "curves.spare={ kind = \"ramp-hold\", t_ramp = 1.0 }",
+    ]);
+    assert!(
+        out.contains("curves.spare: no [[boundary]] names it"),
+        "{out}"
+    );
+    assert!(!out.contains("curves.ramp:"), "{out}");
 }
 
 #[test]

@@ -44,6 +44,22 @@ impl LoadedCase {
                 ));
             }
         }
+        // A curve no boundary names scales nothing (the user trial of
+        // 2026-12-20: a typo in `curve = ` would leave it unused unseen,
+        // but that is refused; a curve defined and never named was not).
+        for name in self.case.curves.keys() {
+            if !self
+                .case
+                .boundary
+                .iter()
+                .any(|b| b.curve.as_deref() == Some(name))
+            {
+                out.push(format!(
+                    "curves.{name}: no [[boundary]] names it (curve = \"{name}\"), so it \
+                     scales nothing"
+                ));
+            }
+        }
         out
     }
 }
@@ -193,6 +209,20 @@ fn set_dotted(root: &mut toml::Table, key: &str, value: toml::Value, path: &Path
                     base.clone(),
                     format!(
                         "is an array of tables: name an entry by its index, e.g. {base}[0].{name}"
+                    ),
+                ));
+                break;
+            }
+            // The table was made by this walk: the case has no such
+            // entries ("region: is not an array" said nothing of that).
+            (toml::Value::Table(t), Some(_)) if t.is_empty() => {
+                let base = shown(i.saturating_sub(1));
+                outcome = Err(case_error(
+                    path,
+                    base.clone(),
+                    format!(
+                        "the case has no [[{base}]] entries: --set changes the keys of an \
+                         entry, it cannot add one; add it to the file"
                     ),
                 ));
                 break;
