@@ -130,6 +130,18 @@ fn probes_record_the_fields_at_points() {
         err.contains("output.probe[0].at") && err.contains("3.000, 0.000, 1.000) mm is not inside"),
         "{err}"
     );
+    // A point in the box's corner, beside the round sample: the nearest
+    // node is named (the box alone read as if the point were inside).
+    let (code, err, _) = common::run_coarse_cylinder(
+        &scratch_dir("observables-probe-corner"),
+        &["output.probe=[{at = [2.4e-3, 2.4e-3, 1e-3]}]"],
+    );
+    assert_eq!(code, Some(3), "{err}");
+    assert!(
+        err.contains("within the mesh's bounding box but in no element")
+            && err.contains("the nearest node is"),
+        "{err}"
+    );
 }
 
 #[test]

@@ -693,14 +693,36 @@ impl Case {
             }
             let Some((tet, xi)) = crate::physics::observe::locate(mesh, &x) else {
                 let (lo, hi) = mesh.bounding_box();
+                let mm = crate::physics::problem::format_mm;
+                let boxed = (0..3).all(|a| x[a] >= lo[a] && x[a] <= hi[a]);
+                // Inside the box but in no element: the point lies between a
+                // curved surface and the straight-sided elements' facets, or
+                // in a hole (the user trial of 2026-12-20: a point under a
+                // dome, next to a box that contains it). Name the nearest node.
+                let hint = if boxed {
+                    let near = mesh
+                        .nodes
+                        .iter()
+                        .min_by(|a, b| (*a - x).norm().total_cmp(&(*b - x).norm()))
+                        .expect("a mesh has nodes");
+                    format!(
+                        ": it is within the mesh's bounding box but in no element (between a \
+                         curved surface and the elements' straight facets, or in a hole); the \
+                         nearest node is {} mm away, at {}",
+                        crate::app::units::sig4(1e3 * (near - x).norm()),
+                        mm(&[near.x, near.y, near.z])
+                    )
+                } else {
+                    "; positions are in m".to_string()
+                };
                 return c.fail(
                     &key("at"),
                     format!(
-                        "{} is not inside {} (it spans {} to {}); positions are in m",
-                        crate::physics::problem::format_mm(&p.at),
+                        "{} is not inside {} (it spans {} to {}){hint}",
+                        mm(&p.at),
                         mesh_path.display(),
-                        crate::physics::problem::format_mm(&[lo.x, lo.y, lo.z]),
-                        crate::physics::problem::format_mm(&[hi.x, hi.y, hi.z]),
+                        mm(&[lo.x, lo.y, lo.z]),
+                        mm(&[hi.x, hi.y, hi.z]),
                     ),
                 );
             };
