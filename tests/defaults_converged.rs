@@ -227,3 +227,39 @@ fn a_thin_forchheimer_layer_refines_the_top_at_defaults() {
     let named: Vec<f64> = o.grid.unresolved_outputs.iter().map(|u| u.0).collect();
     assert_eq!(named, [1e-4, 1e-3, 1e-2, 0.1, 1.0, 10.0], "{:?}", o.grid);
 }
+
+#[test]
+fn a_step_loads_first_microseconds_do_not_stay_in_u_top() {
+    // u_top is the outflow's integral: after a step load the first
+    // microseconds, on too few cells on any grid, carried into the first
+    // output (Aminian at 1e-12: 2.6e-3 off at 1e-5 s with the layer itself
+    // on 16 cells there; the user trial of 2026-12-20). The default grid
+    // now also refines for that carried error (coarse_error); measured
+    // 8.4e-5 at 1e-5 s and ≤ 3.7e-4 after, against 20,001 nodes with a
+    // 0.13 nm top cell. The bar, 1e-3, is MEMORY_MAX, 2.6× below the old.
+    let shipped = std::fs::read_to_string(PAPER_CASE).unwrap();
+    let load = "kind = \"ramp-hold\"\ngamma = 0.2             # kg\nt_ramp = 10.0           # s";
+    assert!(shipped.contains(load), "the paper case's [load] changed");
+    let text = shipped.replace(load, "kind = \"step\"\ntraction = -1e5");
+    let base = [
+        ("forchheimer.beta", "aminian"),
+        ("conductivity.k0R", "1e-12"),
+        ("output.times", "[1e-5, 1e-4, 1e-3]"),
+        ("time.t_end", "1e-3"),
+    ];
+    let d = run_ok(&setup_from(&text, &base));
+    assert!(d.grid.refinements >= 1, "{:?}", d.grid);
+    let mut fine = base.to_vec();
+    fine.extend([
+        ("discretisation.nodes", "20001"),
+        ("discretisation.grading", "1e5"),
+        ("time.rtol", "1e-8"),
+    ]);
+    let r = run_ok(&setup_from(&text, &fine));
+    for t in [1e-5, 1e-4, 1e-3] {
+        let (a, b) = (at(&d.history, t), at(&r.history, t));
+        let e = (a.top_displacement - b.top_displacement).abs() / b.top_displacement.abs();
+        println!("t = {t:e}: u_top {e:.1e}");
+        assert!(e < 1e-3, "u_top at {t:e} s off by {e:.2e}");
+    }
+}

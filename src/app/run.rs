@@ -162,16 +162,25 @@ pub fn grid_lines(g: &confined1d::GridReport) -> Vec<String> {
     let step_time = |t: f64| given(format!("{t:.6e}").parse().unwrap_or(t));
     let mut lines = Vec::new();
     if let Some((t, cells)) = g.refined_for {
+        let why = if cells < min {
+            format!(
+                "the drained top's layer lay on {cells:.1} cells of the grid before, fewer than \
+                 {min}"
+            )
+        } else {
+            format!(
+                "u_top carried the error of earlier rows whose layer lay on fewer than {min} \
+                 cells (u_top is the outflow's integral)"
+            )
+        };
         lines.push(format!(
             "  grid: the top cell refined to {} ({} nodes, {} refinement{}): at the output time \
-             {} s the drained top's layer lay on {:.1} cells of the grid before, fewer than \
-             {min}",
+             {} s {why}",
             si(g.top_cell, "m"),
             g.nodes,
             g.refinements,
             if g.refinements == 1 { "" } else { "s" },
             given(t),
-            cells
         ));
     }
     if !g.unresolved_outputs.is_empty() {
@@ -186,6 +195,26 @@ pub fn grid_lines(g: &confined1d::GridReport) -> Vec<String> {
              tens of % on one); {}",
             times.join(", "),
             si(g.top_cell, "m"),
+            if g.refinements > 0 {
+                "the run refined the top as far as it does"
+            } else {
+                "remove discretisation.nodes and .grading to let the run refine the top, or \
+                 refine it yourself"
+            }
+        ));
+    }
+    if !g.carried_outputs.is_empty() {
+        let times: Vec<String> = g
+            .carried_outputs
+            .iter()
+            .map(|&(t, e)| format!("{} s (up to {e:.1e})", given(t)))
+            .collect();
+        lines.push(format!(
+            "warning: u_top at {} may carry more than {:e} of itself from earlier rows whose \
+             layer lay on fewer than {min} cells (u_top is the outflow's integral; the first \
+             microseconds after a step load); {}",
+            times.join(", "),
+            confined1d::MEMORY_MAX,
             if g.refinements > 0 {
                 "the run refined the top as far as it does"
             } else {

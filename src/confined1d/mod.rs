@@ -40,5 +40,5 @@ pub use compare::{history_errors, profile_errors, HistoryErrors};
 pub use grid::{default_grading, front_cells, graded_nodes};
 pub use run::{
     run, run_observed, steady_j, GridReport, HistoryRow, Profile, Rows, Run, Scheme, Setup,
-    FRONT_CELLS_MIN,
+    FRONT_CELLS_MIN, MEMORY_MAX,
 };

@@ -155,6 +155,25 @@ pub const FRONT_CELLS_MIN: f64 = 16.0;
 /// that falls short costs another run.
 const FRONT_CELLS_TARGET: f64 = 24.0;
 
+/// A bound on the relative error of u_top's change over a step whose
+/// layer lies on `cells` top cells: 0.2/cells², two to three times the
+/// errors measured at output times (1.2 cells 0.19, 4.8 cells 3.3e-3, 8.8
+/// cells 1.1e-3, 14 cells 4e-4).
+///
+/// DESIGN: u_top is the time integral of the outflow, so what the coarse
+/// rows got wrong stays in it. After a step load the first microseconds
+/// are on too few cells on any grid and carry most of u_top early on:
+/// Aminian at k0R = 1e-12 was 2.7e-3 off at 1e-5 s with the layer on 16
+/// cells there (the user trial of 2026-12-20). An output time whose
+/// carried error exceeds [`MEMORY_MAX`] of its u_top asks for a finer top
+/// as a coarse layer does.
+fn coarse_error(cells: f64) -> f64 {
+    (0.2 / (cells * cells)).min(1.0)
+}
+
+/// The carried error of u_top an output time takes (see [`coarse_error`]).
+pub const MEMORY_MAX: f64 = 1e-3;
+
 /// Refinements of the top a run makes at most.
 const MAX_REFINEMENTS: usize = 4;
 
@@ -179,6 +198,10 @@ pub struct GridReport {
     /// [`FRONT_CELLS_MIN`] cells, with their cells: a grid the case set, or
     /// one refined as far as a run refines
     pub unresolved_outputs: Vec<(f64, f64)>,
+    /// output times resolved themselves whose u_top carries more than
+    /// [`MEMORY_MAX`] of itself from earlier coarse rows (see
+    /// [`coarse_error`]), with that bound
+    pub carried_outputs: Vec<(f64, f64)>,
     /// the first and the last accepted time whose layer lay on fewer than
     /// [`FRONT_CELLS_MIN`] cells: history rows between them may be
     /// grid-limited (a load that starts at 50 s has none before it)
@@ -268,6 +291,9 @@ fn run_on(setup: &Setup, z: Vec<f64>, rows: &mut dyn Rows, may_refine: bool) -> 
     let mut observe_error: Option<(f64, StepFailure)> = None;
     let mut refine = None;
     let mut grid = GridReport::default();
+    // u_top's error carried from rows whose layer was coarse (see
+    // [`coarse_error`]), and the largest |u_top| so far
+    let (mut memory, mut u_largest) = (0.0f64, 0.0f64);
 
     let mut ode = ColumnOde::new(&model);
     // The first row's means come from a right-hand side at the start.
@@ -311,15 +337,27 @@ fn run_on(setup: &Setup, z: Vec<f64>, rows: &mut dyn Rows, may_refine: bool) -> 
                 match observed {
                     Ok((row, profile)) => {
                         let cells = model.front_cells(t_new, y_new).unwrap_or(f64::INFINITY);
+                        let u = row.top_displacement;
+                        let du = (u - history.last().map_or(0.0, |r| r.top_displacement)).abs();
+                        u_largest = u_largest.max(u.abs());
                         if cells < FRONT_CELLS_MIN {
                             grid.coarse_from.get_or_insert(t_new);
                             grid.coarse_until = Some(t_new);
-                            if profile.is_some() {
+                            memory += du * coarse_error(cells);
+                        }
+                        if profile.is_some() {
+                            let carried =
+                                memory / u.abs().max(1e-2 * u_largest).max(f64::MIN_POSITIVE);
+                            if cells < FRONT_CELLS_MIN || carried > MEMORY_MAX {
                                 if may_refine {
                                     refine = Some((t_new, cells));
                                     return false;
                                 }
-                                grid.unresolved_outputs.push((t_new, cells));
+                                if cells < FRONT_CELLS_MIN {
+                                    grid.unresolved_outputs.push((t_new, cells));
+                                } else {
+                                    grid.carried_outputs.push((t_new, carried));
+                                }
                             }
                         }
                         let means = (row.mean_f, row.mean_beta.unwrap_or(0.0));

@@ -272,6 +272,9 @@ pub fn write_run<C: serde::Serialize>(
             "unresolved_outputs": g.unresolved_outputs.iter()
                 .map(|&(t, cells)| serde_json::json!({"t": t, "front_cells": cells}))
                 .collect::<Vec<_>>(),
+            "carried_outputs": g.carried_outputs.iter()
+                .map(|&(t, e)| serde_json::json!({"t": t, "carried_error": e}))
+                .collect::<Vec<_>>(),
             "rows_grid_limited": g.coarse_from.zip(g.coarse_until).map(|(a, b)| [a, b]),
         }),
     );
