@@ -137,6 +137,33 @@ fn every_profile_column_is_right_at_defaults() {
     }
 }
 
+/// u_top (and with `outflow`, the outflow) of `d` against `r` at `times`,
+/// relative to the reference's values themselves, each below `bar`.
+fn assert_values_close(
+    d: &biphasic::confined1d::Run,
+    r: &biphasic::confined1d::Run,
+    times: &[f64],
+    outflow: bool,
+    bar: f64,
+    label: &str,
+) {
+    for &t in times {
+        let (a, b) = (at(&d.history, t), at(&r.history, t));
+        let mut pairs = vec![("u_top", a.top_displacement, b.top_displacement)];
+        if outflow {
+            pairs.push(("outflow", a.top_outflow, b.top_outflow));
+        }
+        for (name, va, vb) in pairs {
+            let e = (va - vb).abs() / vb.abs();
+            println!("{label} t = {t:e}: {name} {e:.1e}");
+            assert!(
+                e < bar,
+                "{label}: {name} at t = {t:e} s off by {e:.2e} ({va:e} against {vb:e})"
+            );
+        }
+    }
+}
+
 #[test]
 fn early_output_times_are_right_at_defaults() {
     // A log time axis from 1e-4 s, relative to the values themselves (no
@@ -162,20 +189,14 @@ fn early_output_times_are_right_at_defaults() {
         let mut r_set: Vec<_> = base.iter().chain(CONVERGED.iter()).copied().collect();
         r_set.push(("output.times", dense.as_str()));
         let r = run_ok(&paper_setup(&r_set));
-        for t in [1e-4, 3e-4, 1e-3, 1e-2, 0.1, 1.0] {
-            let (a, b) = (at(&d.history, t), at(&r.history, t));
-            for (name, va, vb) in [
-                ("u_top", a.top_displacement, b.top_displacement),
-                ("outflow", a.top_outflow, b.top_outflow),
-            ] {
-                let e = (va - vb).abs() / vb.abs();
-                println!("{flow} t = {t:e}: {name} {e:.1e}");
-                assert!(
-                    e < 2e-3,
-                    "{flow}: {name} at t = {t:e} s off by {e:.2e} ({va:e} against {vb:e})"
-                );
-            }
-        }
+        assert_values_close(
+            &d,
+            &r,
+            &[1e-4, 3e-4, 1e-3, 1e-2, 0.1, 1.0],
+            true,
+            2e-3,
+            flow,
+        );
     }
 }
 
@@ -207,17 +228,8 @@ fn a_thin_forchheimer_layer_refines_the_top_at_defaults() {
         ("time.rtol", "1e-8"),
     ]);
     let r = run_ok(&paper_setup(&fine));
-    for t in [1e-4, 1e-3, 1e-2, 0.1, 1.0, 10.0] {
-        let (a, b) = (at(&d.history, t), at(&r.history, t));
-        for (name, va, vb) in [
-            ("u_top", a.top_displacement, b.top_displacement),
-            ("outflow", a.top_outflow, b.top_outflow),
-        ] {
-            let e = (va - vb).abs() / vb.abs();
-            println!("t = {t:e}: {name} {e:.1e}");
-            assert!(e < 2e-3, "{name} at t = {t:e} s off by {e:.2e}");
-        }
-    }
+    let times = [1e-4, 1e-3, 1e-2, 0.1, 1.0, 10.0];
+    assert_values_close(&d, &r, &times, true, 2e-3, "coles-hartman");
     // A grid the case sets is the case's: not refined, and its output
     // times on too few cells are named (14 cells at 10 s).
     let mut own = base.to_vec();
@@ -256,10 +268,5 @@ fn a_step_loads_first_microseconds_do_not_stay_in_u_top() {
         ("time.rtol", "1e-8"),
     ]);
     let r = run_ok(&setup_from(&text, &fine));
-    for t in [1e-5, 1e-4, 1e-3] {
-        let (a, b) = (at(&d.history, t), at(&r.history, t));
-        let e = (a.top_displacement - b.top_displacement).abs() / b.top_displacement.abs();
-        println!("t = {t:e}: u_top {e:.1e}");
-        assert!(e < 1e-3, "u_top at {t:e} s off by {e:.2e}");
-    }
+    assert_values_close(&d, &r, &[1e-5, 1e-4, 1e-3], false, 1e-3, "step");
 }

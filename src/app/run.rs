@@ -160,6 +160,12 @@ pub fn grid_lines(g: &confined1d::GridReport) -> Vec<String> {
     // an output time as the case gives it; a step's time to 7 digits
     let given = crate::app::setup::short;
     let step_time = |t: f64| given(format!("{t:.6e}").parse().unwrap_or(t));
+    let remedy = if g.refinements > 0 {
+        "the run refined the top as far as it does"
+    } else {
+        "remove discretisation.nodes and .grading to let the run refine the top, or refine it \
+         yourself"
+    };
     let mut lines = Vec::new();
     if let Some((t, cells)) = g.refined_for {
         let why = if cells < min {
@@ -192,15 +198,9 @@ pub fn grid_lines(g: &confined1d::GridReport) -> Vec<String> {
         lines.push(format!(
             "warning: at {} the drained top's layer lies on fewer than {min} cells of the grid \
              (top cell {}): those rows are the grid's (~1e-3 off at 16 cells, 5e-3 at 6, \
-             tens of % on one); {}",
+             tens of % on one); {remedy}",
             times.join(", "),
             si(g.top_cell, "m"),
-            if g.refinements > 0 {
-                "the run refined the top as far as it does"
-            } else {
-                "remove discretisation.nodes and .grading to let the run refine the top, or \
-                 refine it yourself"
-            }
         ));
     }
     if !g.carried_outputs.is_empty() {
@@ -212,15 +212,9 @@ pub fn grid_lines(g: &confined1d::GridReport) -> Vec<String> {
         lines.push(format!(
             "warning: u_top at {} may carry more than {:e} of itself from earlier rows whose \
              layer lay on fewer than {min} cells (u_top is the outflow's integral; the first \
-             microseconds after a step load); {}",
+             microseconds after a step load); {remedy}",
             times.join(", "),
             confined1d::MEMORY_MAX,
-            if g.refinements > 0 {
-                "the run refined the top as far as it does"
-            } else {
-                "remove discretisation.nodes and .grading to let the run refine the top, or \
-                 refine it yourself"
-            }
         ));
     }
     if let (Some(a), Some(b)) = (g.coarse_from, g.coarse_until) {

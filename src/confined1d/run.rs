@@ -222,8 +222,11 @@ pub struct GridReport {
 /// [`MAX_REFINEMENTS`] times. The layer thickens with time, so what asks
 /// for it are early output times (1e-4 s of Coles–Hartman at k0R = 1e-15:
 /// u_top 19% off on the 21 nm top cell) or times just after a load jump,
-/// and the stopped run is short. A grid the case set is not changed: its
-/// unresolved output times are reported.
+/// and the stopped run is short. An output time also asks for it when
+/// the error earlier coarse rows carry into its u_top may exceed
+/// [`MEMORY_MAX`] ([`coarse_error`]: a step load's first microseconds). A
+/// grid the case set is not changed: its unresolved output times are
+/// reported.
 pub fn run_observed(setup: &Setup, rows: &mut dyn Rows) -> Run {
     let clock = std::time::Instant::now();
     let (mut nodes, mut grading) = (setup.nodes, setup.grading);
