@@ -166,6 +166,14 @@ pub fn grid_lines(g: &confined1d::GridReport) -> Vec<String> {
         "remove discretisation.nodes and .grading to let the run refine the top, or refine it \
          yourself"
     };
+    // output times with what is said of each: "1e-4 s (0.7 cells), …"
+    let listed = |times: &[(f64, f64)], what: &dyn Fn(f64) -> String| {
+        let shown: Vec<String> = times
+            .iter()
+            .map(|&(t, v)| format!("{} s ({})", given(t), what(v)))
+            .collect();
+        shown.join(", ")
+    };
     let mut lines = Vec::new();
     if let Some((t, cells)) = g.refined_for {
         let why = if cells < min {
@@ -190,30 +198,20 @@ pub fn grid_lines(g: &confined1d::GridReport) -> Vec<String> {
         ));
     }
     if !g.unresolved_outputs.is_empty() {
-        let times: Vec<String> = g
-            .unresolved_outputs
-            .iter()
-            .map(|&(t, c)| format!("{} s ({c:.1} cells)", given(t)))
-            .collect();
         lines.push(format!(
             "warning: at {} the drained top's layer lies on fewer than {min} cells of the grid \
              (top cell {}): those rows are the grid's (~1e-3 off at 16 cells, 5e-3 at 6, \
              tens of % on one); {remedy}",
-            times.join(", "),
+            listed(&g.unresolved_outputs, &|c| format!("{c:.1} cells")),
             si(g.top_cell, "m"),
         ));
     }
     if !g.carried_outputs.is_empty() {
-        let times: Vec<String> = g
-            .carried_outputs
-            .iter()
-            .map(|&(t, e)| format!("{} s (up to {e:.1e})", given(t)))
-            .collect();
         lines.push(format!(
             "warning: u_top at {} may carry more than {:e} of itself from earlier rows whose \
              layer lay on fewer than {min} cells (u_top is the outflow's integral; the first \
              microseconds after a step load); {remedy}",
-            times.join(", "),
+            listed(&g.carried_outputs, &|e| format!("up to {e:.1e}")),
             confined1d::MEMORY_MAX,
         ));
     }

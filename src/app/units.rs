@@ -58,13 +58,7 @@ pub fn seconds(times: &[f64]) -> String {
     }
     let shown: Vec<String> = sorted
         .iter()
-        .map(|&t| {
-            if t == 0.0 || (1e-3..1e6).contains(&t.abs()) {
-                format!("{t}")
-            } else {
-                format!("{t:e}")
-            }
-        })
+        .map(|&t| crate::app::setup::short(t))
         .collect();
     format!("{} s", shown.join(", "))
 }
